@@ -9,10 +9,12 @@ from excavator_bringup.bag_setpoints import SETPOINT_TYPE
 from excavator_bringup.cdr import example, layout
 from excavator_bringup.replay import Replay
 from excavator_description.model import Machine
-from excavator_description.urdf import plane_to_base
+from excavator_description.urdf import payload_frame, plane_to_base
+from excavator_dynamics.core.soil import soil_state_values
 from excavator_ros_common.topics import (
     BASE_FRAME, CYLINDER_TOPIC, DEFAULT_NAMESPACE, HYDRAULICS_PER_CYLINDER, HYDRAULICS_PREFIX,
-    HYDRAULICS_TOTALS, JOINT_STATES_TOPIC, qualified, SETPOINT_TOPIC, SOIL_TOPIC, TORQUE_TOPIC)
+    HYDRAULICS_TOTALS, JOINT_STATES_TOPIC, qualified, SETPOINT_TOPIC, SOIL_STATE_TOPIC,
+    SOIL_TOPIC, TORQUE_TOPIC)
 import numpy as np
 from tqdm import tqdm
 
@@ -20,6 +22,7 @@ JOINT_STATE = 'sensor_msgs/msg/JointState'
 WRENCH = 'geometry_msgs/msg/WrenchStamped'
 VECTOR = 'geometry_msgs/msg/Vector3Stamped'
 HEADER = 'std_msgs/msg/Header'
+SOIL_STATE = 'excavator_msgs/msg/SoilState'
 
 
 def joint_state_layout(names):
@@ -30,7 +33,7 @@ def joint_state_layout(names):
 
 
 def stamped_layout(type_name: str, frame_id: str = ''):
-    """Return the layout of a fixed-size stamped message (WrenchStamped, Vector3Stamped)."""
+    """Return the layout of a fixed-size stamped message (WrenchStamped, SoilState...)."""
     return layout(type_name, example(type_name, header=example(HEADER, frame_id=frame_id)))
 
 
@@ -63,6 +66,10 @@ def serialized_outputs(machine: Machine, result: Replay, namespace=DEFAULT_NAMES
             stamped_layout(WRENCH, BASE_FRAME), setpoints, answered,
             **{'wrench.force.x': force_x, 'wrench.force.y': force_y,
                'wrench.force.z': force_z})),
+        SOIL_STATE_TOPIC: (SOIL_STATE, answered, *_rows(
+            stamped_layout(SOIL_STATE, payload_frame(machine)), setpoints, answered,
+            **{path: values[answered] for path, values in
+               soil_state_values(dynamics.soil).items()})),
         CYLINDER_TOPIC: (JOINT_STATE, published, *_joint_states(
             list(machine.cylinder_names), setpoints, published, cylinders.length_m,
             cylinders.velocity_m_s, cylinders.force_n)),

@@ -53,6 +53,11 @@ def link_name(link) -> str:
     return f'{link.name}_link'
 
 
+def payload_frame(machine) -> str:
+    """Return the URDF link that carries the retained soil: the bucket's, the chain's last."""
+    return link_name(machine.links[-1])
+
+
 def joint_effort_limits_n_m(machine) -> np.ndarray:
     """Largest torque each joint's cylinders can give at supply pressure over its range."""
     kinematics = cylinder_kinematics(machine, joint_range_samples(machine))

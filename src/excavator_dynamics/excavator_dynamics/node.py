@@ -1,4 +1,4 @@
-"""dynamics_node: joint setpoints in; joint torques, soil force and cylinder states out.
+"""dynamics_node: joint setpoints in; joint torques, soil force and state, cylinder states out.
 
 Each setpoint goes through the core's DynamicsChain; every output carries its stamp, and
 ``joint_states`` and the latched robot description let robot_state_publisher and RViz show the
@@ -6,21 +6,26 @@ machine. Bad setpoints (malformed or out of the machine's reach) are refused who
 bounded rate and counted on /diagnostics; no number made from them, nor a non-finite one, is sent.
 """
 
+from functools import reduce
+
 from diagnostic_msgs.msg import DiagnosticArray
 from excavator_description.input_checks import InputRejected, stamp_nanoseconds
-from excavator_description.urdf import machine_urdf, plane_to_base
+from excavator_description.urdf import machine_urdf, payload_frame, plane_to_base
 from excavator_dynamics.core.cylinders import publishable, sample_problems
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_dynamics.core.setpoints import (
     checked_setpoint, DEFAULT_MAX_JOINT_ACCELERATION_RAD_S2, DEFAULT_MAX_JOINT_SPEED_RAD_S,
     NS_PER_S, SetpointLimits, SetpointStream)
+from excavator_dynamics.core.soil import soil_state_values
+from excavator_msgs.msg import SoilState
 from excavator_ros_common.diagnostics import ERROR, OK, status, WARN
 from excavator_ros_common.node_main import run_node
 from excavator_ros_common.parameters import (
     declare_read_only, float_range, MachineDescriptionRejected, MachineParameters)
 from excavator_ros_common.topics import (
     BASE_FRAME, CYLINDER_TOPIC, DIAGNOSTICS_TOPIC, JOINT_STATES_TOPIC, NAMESPACE,
-    ROBOT_DESCRIPTION_TOPIC, SETPOINT_TOPIC, SOIL_TOPIC, STREAM_DEPTH, TORQUE_TOPIC)
+    ROBOT_DESCRIPTION_TOPIC, SETPOINT_TOPIC, SOIL_STATE_TOPIC, SOIL_TOPIC, STREAM_DEPTH,
+    TORQUE_TOPIC)
 from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -54,6 +59,7 @@ class DynamicsNode(Node):
         self._joint_states_pub = self.create_publisher(JointState, JOINT_STATES_TOPIC,
                                                        STREAM_DEPTH)
         self._soil_pub = self.create_publisher(WrenchStamped, SOIL_TOPIC, STREAM_DEPTH)
+        self._soil_state_pub = self.create_publisher(SoilState, SOIL_STATE_TOPIC, STREAM_DEPTH)
         self._cylinder_pub = self.create_publisher(JointState, CYLINDER_TOPIC, STREAM_DEPTH)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         self.create_subscription(JointTrajectory, SETPOINT_TOPIC, self._on_setpoint,
@@ -63,14 +69,15 @@ class DynamicsNode(Node):
         self._reported = dict(self._counts)
         self._last_rejection = ''
         self._last_cylinder_problem = ''
-        self.get_logger().info(f'answering {SETPOINT_TOPIC} with {TORQUE_TOPIC}, {SOIL_TOPIC} '
-                               f'and {CYLINDER_TOPIC}')
+        self.get_logger().info(f'answering {SETPOINT_TOPIC} with {TORQUE_TOPIC}, {SOIL_TOPIC}, '
+                               f'{SOIL_STATE_TOPIC} and {CYLINDER_TOPIC}')
 
     def _use_machine(self, machine) -> None:
         self._machine = machine
         self._stream = SetpointStream(DynamicsChain(machine))
         self._limits = SetpointLimits.from_parameters(machine, self._bounds)
         self._joint_names = list(machine.joint_names)
+        self._payload_frame = payload_frame(machine)
         self._cylinder_names = list(machine.cylinder_names)
         self._description_pub.publish(String(data=machine_urdf(
             machine, max_joint_speed_rad_s=self._bounds['max_joint_speed_rad_s'])))
@@ -106,6 +113,7 @@ class DynamicsNode(Node):
         force = wrench.wrench.force
         force.x, force.y, force.z = plane_to_base(result.soil.tip_force_n[:, 0]).tolist()
         self._soil_pub.publish(wrench)
+        self._soil_state_pub.publish(self._soil_state(stamp, result.soil))
         self._counts['answered'] += 1
         problems = sample_problems(self._machine, result.cylinders)
         if problems:
@@ -122,6 +130,14 @@ class DynamicsNode(Node):
                              effort=cylinders.force_n[:, 0].tolist())
         message.header.stamp = stamp
         self._cylinder_pub.publish(message)
+
+    def _soil_state(self, stamp, soil) -> SoilState:
+        state = SoilState()
+        state.header.stamp, state.header.frame_id = stamp, self._payload_frame
+        for path, values in soil_state_values(soil).items():
+            *parents, name = path.split('.')
+            setattr(reduce(getattr, parents, state), name, float(values[0]))
+        return state
 
     def _publish_diagnostics(self) -> None:
         counts, reported = self._counts, self._reported

@@ -103,8 +103,7 @@ def test_static_payload_torque_is_m_g_x_of_the_retained_soil_about_each_joint(q)
     q = np.asarray(q, dtype=float)
     dynamics = InverseDynamics(MACHINE)
     rest = np.zeros(3)
-    payload = (dynamics.torques_n_m(q, rest, rest, None, mass, inertia)
-               - dynamics.torques_n_m(q, rest, rest))[:, 0]
+    payload = dynamics.payload_torques_n_m(q, rest, rest, mass, inertia)[:, 0]
     theta = np.cumsum(q)
     joints_x = MACHINE.boom_foot_offset_m[0] + np.concatenate(
         [[0.0], np.cumsum([k.length_m * np.cos(t) for k, t in zip(MACHINE.links, theta)])])

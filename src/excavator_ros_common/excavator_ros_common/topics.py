@@ -14,6 +14,8 @@ SETPOINT_TOPIC = 'joint_setpoints'
 PLAN_TOPIC = 'planned_trajectory'
 TORQUE_TOPIC = 'joint_torques'
 SOIL_TOPIC = 'soil_force'
+# excavator_msgs/SoilState: the cut, the retained soil and the payload the torques carry.
+SOIL_STATE_TOPIC = 'soil_state'
 CYLINDER_TOPIC = 'cylinders'
 # For robot_state_publisher and RViz: the URDF (transient local) and the joints of every setpoint.
 ROBOT_DESCRIPTION_TOPIC = 'robot_description'

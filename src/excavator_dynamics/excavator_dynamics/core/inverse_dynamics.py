@@ -66,6 +66,17 @@ class InverseDynamics:
         parameters = with_payload(self.parameters, payload_mass_kg, payload_inertia_kg_m2)
         return self._equations.torques(q, qd, qdd, tip, parameters)
 
+    def payload_torques_n_m(self, q_rad, qd_rad_s, qdd_rad_s2, payload_mass_kg,
+                            payload_inertia_kg_m2) -> np.ndarray:
+        """Return the payload's part (3, N) of the torques: with it minus without it.
+
+        The torques are affine in the bucket's mass and inertia at a fixed centroid, so this is
+        the payload's own weight and inertia as every joint carries it (the report's share).
+        """
+        return (self.torques_n_m(q_rad, qd_rad_s, qdd_rad_s2, None, payload_mass_kg,
+                                 payload_inertia_kg_m2)
+                - self.torques_n_m(q_rad, qd_rad_s, qdd_rad_s2))
+
     def torque_sample(self, q, qd, qdd, tip_force=None, payload_mass_kg=0.0,
                       payload_inertia_kg_m2=0.0) -> np.ndarray:
         """Return the torques (3,) of one sample: the allocation-light path of the node."""

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import math
 
 from excavator_description.model import Machine, Soil
+from excavator_description.urdf import plane_to_base
 from excavator_dynamics.core.kinematics import tip_state
 import numpy as np
 
@@ -89,6 +90,27 @@ class SoilForce:
     payload_mass_kg: np.ndarray
     payload_inertia_kg_m2: np.ndarray
     payload_centroid_m: np.ndarray
+
+
+# excavator_msgs/SoilState's number fields and the SoilForce arrays they carry.
+SOIL_STATE_FIELDS = {
+    'cutting_depth_m': 'depth_m', 'failure_angle_rad': 'failure_angle_rad',
+    'rake_angle_rad': 'rake_angle_rad', 'retained_volume_m3': 'volume_m3',
+    'payload_mass_kg': 'payload_mass_kg', 'payload_inertia_kg_m2': 'payload_inertia_kg_m2',
+    'cutting_term_n': 'cutting_term_n', 'surcharge_term_n': 'surcharge_term_n'}
+
+
+def soil_state_values(soil: 'SoilForce') -> dict:
+    """Return SoilState's numbers {field path: (N,) array}, the payload centroid in 3-D.
+
+    The centroid goes from the bucket's plane to its URDF link frame (x, 0, y), the frame the
+    message names (excavator_description.urdf.payload_frame). Values are the very arrays the
+    torques were computed with, so the live node and the offline replay publish the same bytes.
+    """
+    values = {field: getattr(soil, name) for field, name in SOIL_STATE_FIELDS.items()}
+    centroid = plane_to_base(soil.payload_centroid_m)
+    values.update({f'payload_centroid.{axis}': row for axis, row in zip('xyz', centroid)})
+    return values
 
 
 def critical_rake_angle(soil: Soil) -> float:
