@@ -16,9 +16,8 @@ from geometry_msgs.msg import Vector3Stamped
 import numpy as np
 import pytest
 from rclpy.time import Time
-from rosbags.typesys import get_typestore, Stores
 from sensor_msgs.msg import JointState
-from topic_support import urdf_links, wait_for
+from topic_support import typestore_with_our_messages, urdf_links, wait_for
 import yaml
 
 CYCLE_TIME_S = 2.0
@@ -28,8 +27,9 @@ HYDRAULICS = ['/excavator/hydraulics/' + name for name in (
     'cylinder_pressure_drop_pa', 'fed_chamber_pressure_pa', 'return_chamber_pressure_pa',
     'valve_pressure_drop_pa', 'pressure_margin', 'return_pressure_margin', 'flow_demand_m3_s',
     'valve_capacity_m3_s', 'flow_margin_m3_s', 'joint_power_w', 'power_w', 'pump_flow_m3_s')]
-OUTPUTS = ['/excavator/joint_torques', '/excavator/soil_force', '/excavator/cylinders'
-           ] + HYDRAULICS
+SOIL_STATE = '/excavator/soil_state'
+OUTPUTS = ['/excavator/joint_torques', '/excavator/soil_force', SOIL_STATE,
+           '/excavator/cylinders'] + HYDRAULICS
 
 
 def _params_file(tmp_path: Path) -> Path:
@@ -60,7 +60,7 @@ def recorded(tmp_path_factory):
 
 def _bag_messages(bag_path, topic):
     """Return {stamp ns: message} of one topic, decoded by rosbags."""
-    typestore = get_typestore(Stores.ROS2_JAZZY)
+    typestore = typestore_with_our_messages()
     with BagReader(bag_path) as bag:
         decoded = (typestore.deserialize_cdr(data, type_name)
                    for _, type_name, _, data in bag.messages([topic]))
@@ -81,7 +81,7 @@ def test_dig_cycle_records_every_message_and_reports_what_the_cores_compute(reco
     torques = {s: m.effort for s, m in _bag_messages(output / 'bag',
                                                      '/excavator/joint_torques').items()}
     for topic in ('/excavator/joint_setpoints', '/excavator/joint_torques',
-                  '/excavator/soil_force', '/excavator/cylinders'):
+                  '/excavator/soil_force', SOIL_STATE, '/excavator/cylinders'):
         assert counts[topic] == expected, (topic, counts)
 
     machine = load_machine(overrides={'soil.preset': SOIL_PRESET})
@@ -101,7 +101,7 @@ def test_dig_cycle_records_every_message_and_reports_what_the_cores_compute(reco
 
 def test_every_frame_a_node_publishes_is_a_link_of_the_installed_urdf(recorded):
     output = recorded[0]
-    typestore = get_typestore(Stores.ROS2_JAZZY)
+    typestore = typestore_with_our_messages()
     frames = {}
     with BagReader(output / 'bag') as bag:
         for topic, type_name, _, data in bag.messages():
@@ -158,6 +158,11 @@ def _fields(message) -> list:
     if hasattr(message, 'wrench'):
         force, torque = message.wrench.force, message.wrench.torque
         return [force.x, force.y, force.z, torque.x, torque.y, torque.z]
+    if hasattr(message, 'payload_centroid'):
+        centroid = message.payload_centroid
+        return [message.cutting_depth_m, message.retained_volume_m3, message.payload_mass_kg,
+                centroid.x, centroid.y, centroid.z, message.payload_inertia_kg_m2,
+                message.cutting_term_n, message.surcharge_term_n]
     return [*message.position, *message.velocity, *message.effort]
 
 
@@ -191,6 +196,14 @@ def test_offline_replay_of_the_live_bag_equals_every_recorded_output(recorded, t
         live = _bag_messages(output / 'bag', topic)
         assert len(live) == expected, topic
         _assert_same_messages(_bag_messages(tmp_path / 'offline' / 'bag', topic), live, topic)
+    # The soil's state (NaN angles too) is the same bytes.
+    assert _raw_messages(tmp_path / 'offline' / 'bag', SOIL_STATE) == \
+        _raw_messages(output / 'bag', SOIL_STATE)
+
+
+def _raw_messages(bag_path, topic) -> list:
+    with BagReader(bag_path) as bag:
+        return [data for _, _, _, data in bag.messages([topic])]
 
 
 def _collect(test_node, topics, message_type, box):

@@ -21,11 +21,11 @@ from excavator_trajectory.core.quintic import DigCycle, Mode
 import numpy as np
 import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import get_typestore, Stores
-from topic_support import urdf_links
+from topic_support import typestore_with_our_messages, urdf_inertial_origin, urdf_links
 
 SETPOINT_TOPIC = qualified(RELATIVE_SETPOINTS)
-TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+TYPESTORE = typestore_with_our_messages()
+SOIL_STATE = 'excavator_msgs/msg/SoilState'
 TYPES = TYPESTORE.types
 JOINTS = ['boom', 'arm', 'bucket']
 START_NS = 1_700_000_000_123_456_789
@@ -237,11 +237,12 @@ def test_output_bag_holds_every_message_the_nodes_publish_and_nothing_outside_di
             decoded.setdefault(topic, []).append((log_ns, TYPESTORE.deserialize_cdr(
                 data, type_name)))
     outputs = ['/excavator/joint_torques', '/excavator/joint_states', '/excavator/soil_force',
-               '/excavator/cylinders'] + [
+               '/excavator/soil_state', '/excavator/cylinders'] + [
         '/excavator/hydraulics/' + name for name in HYDRAULICS_PER_CYLINDER + HYDRAULICS_TOTALS]
     assert sorted(counts) == sorted(outputs + [SETPOINT_TOPIC])
     assert all(count == len(messages) for count in counts.values()), counts
     assert types['/excavator/soil_force'] == 'geometry_msgs/msg/WrenchStamped'
+    assert types['/excavator/soil_state'] == SOIL_STATE
     assert types['/excavator/hydraulics/power_w'] == 'geometry_msgs/msg/Vector3Stamped'
     # logged at the setpoint's receive time, stamped with the setpoint's stamp
     setpoints = [(log_ns, TYPESTORE.deserialize_cdr(d, SETPOINT_TYPE)) for log_ns, d in messages]
@@ -259,6 +260,7 @@ def test_output_bag_holds_every_message_the_nodes_publish_and_nothing_outside_di
     truth = DynamicsChain(machine).evaluate(q, qd, qdd)
     np.testing.assert_allclose(np.array([m.effort for _, m in torques]).T,
                                truth.joint_torque_n_m, rtol=1e-12, atol=1e-9)
+    _assert_soil_state(decoded['/excavator/soil_state'], truth.soil)
     summary = json.loads((tmp_path / 'out' / 'summary.json').read_text())
     for design in ('original', 'rounded'):
         for key in ('cavitation_samples', 'flow_short_samples', 'undersized_samples',
@@ -269,6 +271,23 @@ def test_output_bag_holds_every_message_the_nodes_publish_and_nothing_outside_di
     assert summary['retained_soil_volume_m3'] == pytest.approx(truth.soil.volume_m3.max(),
                                                                rel=1e-12)
     assert summary['cycle_time']['cycle_time_s'] > 0.0 and summary['cycle_time']['limited_by']
+
+
+def _assert_soil_state(messages, soil):
+    """Assert the SoilState messages carry the core's numbers, the payload at the URDF's G4."""
+    states = [m for _, m in messages]
+    (frame,) = {m.header.frame_id for m in states}
+    assert frame in urdf_links()
+    for field, values in (('cutting_depth_m', soil.depth_m),
+                          ('retained_volume_m3', soil.volume_m3),
+                          ('payload_mass_kg', soil.payload_mass_kg),
+                          ('failure_angle_rad', soil.failure_angle_rad),
+                          ('surcharge_term_n', soil.surcharge_term_n)):
+        np.testing.assert_array_equal([getattr(m, field) for m in states], values, field)
+    assert soil.payload_mass_kg.max() > 0.0 and np.isnan(soil.failure_angle_rad).any()
+    centroid = [[m.payload_centroid.x, m.payload_centroid.y, m.payload_centroid.z]
+                for m in states]
+    np.testing.assert_array_equal(centroid, np.tile(urdf_inertial_origin(frame), (len(states), 1)))
 
 
 def _truncated(tmp_path):

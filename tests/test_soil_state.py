@@ -5,7 +5,8 @@ tip's exit and the return. From the installed URDF alone (joint origins and axes
 centroids and inertias), the soil wrench (``soil_force``, base_link, acting at ``bucket_tip``)
 and the payload of ``soil_state`` (mass, centroid in its frame, inertia about the joint axis),
 a recursive Newton-Euler written here, in 3-D world coordinates, gives the torques the
-actuators supply; they must equal ``joint_torques`` to 1e-9. The bag is decoded by the mcap
+actuators supply; they must equal ``joint_torques`` to 1e-9 of each joint's peak, and the
+payload's part of them the report's payload torque share. The bag is decoded by the mcap
 library from the schemas it carries, and the offline replay of it must write the same
 soil_state bytes.
 """
@@ -18,9 +19,12 @@ from xml.etree import ElementTree
 from ament_index_python.packages import get_package_share_directory
 from excavator_bringup import processes
 from excavator_bringup.bag_io import BagReader
+from excavator_bringup.bag_setpoints import read_bag_setpoints, stamp_ordered
+from excavator_bringup.cycle_report import analyse, payload_torque_share
 from excavator_bringup.dig_cycle import trajectory_parameters
 from excavator_bringup.processes import find_executable
 from excavator_description import load_machine
+from excavator_dynamics.core.setpoints import SetpointLimits
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 import numpy as np
@@ -254,10 +258,18 @@ def test_urdf_newton_euler_with_soil_wrench_and_state_rebuilds_the_live_torques(
     error = np.abs(rebuilt - torques) / scale
     assert error.max() < RELATIVE_TOLERANCE, error.max(axis=0)
     # Without the payload or the soil wrench it misses: the check sees both.
-    for missing in (newton_euler_torques(chain, q, qd, qdd, gravity, tip_force, {}),
-                    newton_euler_torques(chain, q, qd, qdd, gravity, 0.0 * tip_force,
-                                         {frame: (mass, centroid, inertia)})):
+    empty = newton_euler_torques(chain, q, qd, qdd, gravity, tip_force, {})
+    for missing in (empty, newton_euler_torques(chain, q, qd, qdd, gravity, 0.0 * tip_force,
+                                                {frame: (mass, centroid, inertia)})):
         assert (np.abs(missing - torques) / scale).max() > 1e3 * RELATIVE_TOLERANCE
+    # The report's payload share of the torques is the payload's part of these.
+    stamps_ns, samples = stamp_ordered(read_bag_setpoints(
+        live_bag, SetpointLimits.from_machine(machine)))
+    assert stamps_ns.tolist() == stamps
+    share = payload_torque_share(machine, analyse(machine, samples, stamps_ns))
+    assert np.abs(share).max() > 0.05
+    np.testing.assert_allclose(share, ((rebuilt - empty) / scale).T, rtol=0,
+                               atol=RELATIVE_TOLERANCE)
 
 
 def test_offline_replay_writes_the_live_soil_state_byte_for_byte(live_bag, tmp_path):

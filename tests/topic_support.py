@@ -5,6 +5,7 @@ import time
 from xml.etree import ElementTree
 
 from ament_index_python.packages import get_package_share_directory
+from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
 
 def wait_for(condition, timeout_s, period_s=0.05):
@@ -17,7 +18,29 @@ def wait_for(condition, timeout_s, period_s=0.05):
     return condition()
 
 
+def _urdf_root():
+    path = Path(get_package_share_directory('excavator_description')) / 'urdf' / 'excavator.urdf'
+    return ElementTree.parse(path).getroot()
+
+
 def urdf_links() -> set:
     """Link names of the installed robot description: the frames a message may name."""
-    path = Path(get_package_share_directory('excavator_description')) / 'urdf' / 'excavator.urdf'
-    return {link.get('name') for link in ElementTree.parse(path).getroot().findall('link')}
+    return {link.get('name') for link in _urdf_root().findall('link')}
+
+
+def urdf_inertial_origin(link: str) -> list:
+    """Return the centre of mass of ``link`` in its own frame, from the installed URDF (m)."""
+    (element,) = [e for e in _urdf_root().findall('link') if e.get('name') == link]
+    return [float(v) for v in element.find('inertial/origin').get('xyz').split()]
+
+
+def typestore_with_our_messages():
+    """Return rosbags' Jazzy type store with every installed excavator_msgs message added.
+
+    Read from the installed .msg files here, not through excavator_bringup.bag_types.
+    """
+    store = get_typestore(Stores.ROS2_JAZZY)
+    share = Path(get_package_share_directory('excavator_msgs')) / 'msg'
+    for path in sorted(share.glob('*.msg')):
+        store.register(get_types_from_msg(path.read_text(), f'excavator_msgs/msg/{path.stem}'))
+    return store

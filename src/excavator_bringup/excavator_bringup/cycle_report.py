@@ -4,11 +4,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from excavator_description.model import Machine
+from excavator_dynamics.core.inverse_dynamics import InverseDynamics
 from excavator_dynamics.core.pipeline import DynamicsChain, DynamicsResult
 from excavator_hydraulics.core.cycle import CycleInputs
 from excavator_hydraulics.core.hydraulics import (
     CycleSummary, evaluate_cycle, HydraulicModel, HydraulicState, summarize)
-from excavator_hydraulics.report import write_report
+from excavator_hydraulics.report import plot_bucket_fill, write_report
 from excavator_trajectory.core.quintic import DigCycle, JointSamples, Mode
 import numpy as np
 
@@ -81,16 +82,33 @@ def peak_table(machine: Machine, analysis: CycleAnalysis) -> str:
     return '\n'.join(lines) + '\n'
 
 
+def payload_torque_share(machine: Machine, analysis: CycleAnalysis) -> np.ndarray:
+    """Return the payload's part of each joint's torque (3, N) over the joint's peak |torque|."""
+    samples, soil = analysis.samples, analysis.dynamics.soil
+    payload = InverseDynamics(machine).payload_torques_n_m(
+        samples.position_rad, samples.velocity_rad_s, samples.acceleration_rad_s2,
+        soil.payload_mass_kg, soil.payload_inertia_kg_m2)
+    peak = np.abs(analysis.dynamics.joint_torque_n_m).max(axis=1, keepdims=True)
+    return payload / np.where(peak > 0.0, peak, np.inf)
+
+
 def write_cycle_report(machine: Machine, analysis: CycleAnalysis, output_dir, cycle_for=None,
                        progress=True) -> str:
     """Write report.md (the peaks, then the sizing report) and the plots; return report.md."""
     preamble = (f'# Dig cycle: {machine.machine_class.name}\n\n' + peak_table(machine, analysis)
                 + '\n')
     soil = analysis.dynamics.soil
+    share = payload_torque_share(machine, analysis)
+
+    def bucket_fill(path):
+        plot_bucket_fill(path, analysis.samples.time_s, soil.volume_m3, share,
+                         machine.joint_names)
     result = write_report(machine, analysis.inputs, output_dir, cycle_for=cycle_for,
                           progress=progress, preamble=preamble, extra_summary={
                               'peak_soil_force_n': float(np.hypot(*soil.tip_force_n).max()),
-                              'retained_soil_volume_m3': float(soil.volume_m3.max())})
+                              'retained_soil_volume_m3': float(soil.volume_m3.max()),
+                              'peak_payload_torque_share': np.abs(share).max(axis=1).tolist()},
+                          extra_plots={'bucket_fill': ('bucket_fill.png', bucket_fill)})
     return (Path(output_dir) / result['files']['report']).read_text(encoding='utf-8')
 
 

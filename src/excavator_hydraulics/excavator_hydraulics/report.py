@@ -164,6 +164,24 @@ def _plot_per_joint(path, time_s, series, names, ylabel, title, extra=None):
     plt.close(figure)
 
 
+def plot_bucket_fill(path, time_s, volume_m3, payload_share, names):
+    """Plot the soil retained in the bucket and each joint's payload torque share over a cycle."""
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    top.plot(time_s, np.asarray(volume_m3) * 1e3, 'k')
+    top.set_ylabel('retained soil (L)')
+    top.set_title('Bucket fill and the payload it puts on the joints')
+    for values, name in zip(payload_share, names):
+        bottom.plot(time_s, np.asarray(values) * 100.0, label=name)
+    bottom.set_ylabel('payload torque / peak |torque| (%)')
+    bottom.set_xlabel('time (s)')
+    bottom.legend()
+    for axis in (top, bottom):
+        axis.grid(True, alpha=0.3)
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+
+
 def _plot_pressures(path, time_s, state, model, names, title):
     figure, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
     panels = ((state.cylinder_pressure_drop_pa, 'load pressure dp (MPa)'),
@@ -233,12 +251,14 @@ def _plot_cycle_time(path, cycle_time, model):
 
 
 def write_report(machine, inputs, output_dir, cycle_for=None, cycle_time_bounds_s=None,
-                 progress=True, preamble: str = '', extra_summary=None) -> dict:
+                 progress=True, preamble: str = '', extra_summary=None,
+                 extra_plots=None) -> dict:
     """Size the machine for a cycle, write report.md, summary.json and PNGs; return the summary.
 
     ``cycle_for(cycle_time_s) -> CycleInputs`` enables the shortest-cycle-time search;
     ``preamble`` (markdown) opens report.md, before the sizing sections; ``extra_summary``
-    adds top-level keys (figures of the stages upstream) to summary.json.
+    adds top-level keys (figures of the stages upstream) to summary.json; ``extra_plots``
+    ({key: (file name, draw(path))}) adds their plots to the files.
     """
     output = Path(output_dir)
     output.mkdir(parents=True, exist_ok=True)
@@ -271,6 +291,9 @@ def write_report(machine, inputs, output_dir, cycle_for=None, cycle_time_bounds_
                     names, 'Pressures, rounded design')
     _plot_flow_pressure(output / files['flow_pressure'], sized_state, result.sized,
                         result.optimal_orifice_diameter_m, names)
+    for key, (name, draw) in (extra_plots or {}).items():
+        files[key] = name
+        draw(output / name)
     cycle_time = None
     if result.cycle_time is not None:
         files['cycle_time'] = 'cycle_time.png'
