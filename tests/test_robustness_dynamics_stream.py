@@ -11,6 +11,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from excavator_description import load_machine
 from excavator_dynamics.core.pipeline import DynamicsChain
+from excavator_msgs.msg import SoilState
 from geometry_msgs.msg import WrenchStamped
 from hypothesis import strategies as st
 import numpy as np
@@ -120,9 +121,10 @@ def _core_replay(machine, valid_messages):
 def test_malformed_setpoint_stream_is_refused_counted_throttled_and_valid_ones_answered(
         launch, test_node):
     machine = load_machine()
-    outputs = {'torques': [], 'soil': [], 'cylinders': []}
+    outputs = {'torques': [], 'soil': [], 'soil_state': [], 'cylinders': []}
     for key, kind, topic in (('torques', JointState, '/excavator/joint_torques'),
                              ('soil', WrenchStamped, '/excavator/soil_force'),
+                             ('soil_state', SoilState, '/excavator/soil_state'),
                              ('cylinders', JointState, '/excavator/cylinders')):
         test_node.create_subscription(kind, topic, outputs[key].append, 1000)
     statuses = []
@@ -135,7 +137,7 @@ def test_malformed_setpoint_stream_is_refused_counted_throttled_and_valid_ones_a
     assert wait_for(lambda: publisher.get_subscription_count() >= 1
                     and all(test_node.count_publishers(t) >= 1 for t in (
                         '/excavator/joint_torques', '/excavator/soil_force',
-                        '/excavator/cylinders')), 20.0), node.output()
+                        '/excavator/soil_state', '/excavator/cylinders')), 20.0), node.output()
 
     kinds = [None] * 3 + list(VALUE_DEFECTS + STRUCTURE_DEFECTS)
     by_kind = [draw_batch(setpoints(machine, kind), 8) for kind in kinds]
@@ -171,6 +173,8 @@ def test_malformed_setpoint_stream_is_refused_counted_throttled_and_valid_ones_a
         'length': np.array([m.position for m in outputs['cylinders']]).T,
         'speed': np.array([m.velocity for m in outputs['cylinders']]).T,
         'force': np.array([m.effort for m in outputs['cylinders']]).T,
+        'volume': np.array([m.retained_volume_m3 for m in outputs['soil_state']]),
+        'payload': np.array([m.payload_mass_kg for m in outputs['soil_state']]),
     }
     assert all(np.isfinite(array).all() for array in got.values())
     want = {
@@ -179,10 +183,13 @@ def test_malformed_setpoint_stream_is_refused_counted_throttled_and_valid_ones_a
         'length': np.hstack([r.cylinders.length_m for r in truth]),
         'speed': np.hstack([r.cylinders.velocity_m_s for r in truth]),
         'force': np.hstack([r.cylinders.force_n for r in truth]),
+        'volume': np.hstack([r.soil.volume_m3 for r in truth]),
+        'payload': np.hstack([r.soil.payload_mass_kg for r in truth]),
     }
     for key, truth_array in want.items():
         np.testing.assert_allclose(got[key], truth_array, rtol=1e-12, atol=1e-9, err_msg=key)
-    assert [m.header.stamp for m in outputs['torques']] == [m.header.stamp for m in valid]
+    for key in ('torques', 'soil_state'):
+        assert [m.header.stamp for m in outputs[key]] == [m.header.stamp for m in valid], key
     assert list(outputs['torques'][-1].name) == list(JOINTS)
 
     log = node.output()

@@ -3,7 +3,8 @@
 Each setpoint goes through the core's DynamicsChain; every output carries its stamp, and
 ``joint_states`` and the latched robot description let robot_state_publisher and RViz show the
 machine. Bad setpoints (malformed or out of the machine's reach) are refused whole, logged at a
-bounded rate and counted on /diagnostics; no number made from them, nor a non-finite one, is sent.
+bounded rate and counted on /diagnostics; no number made from them, nor a non-finite one, is sent
+(but the soil state's angles, NaN by definition while the bucket is not cutting).
 """
 
 from functools import reduce
