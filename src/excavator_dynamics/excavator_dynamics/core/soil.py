@@ -100,7 +100,7 @@ SOIL_STATE_FIELDS = {
     'cutting_term_n': 'cutting_term_n', 'surcharge_term_n': 'surcharge_term_n'}
 
 
-def soil_state_values(soil: 'SoilForce') -> dict:
+def soil_state_values(soil: SoilForce) -> dict:
     """Return SoilState's numbers {field path: (N,) array}, the payload centroid in 3-D.
 
     The centroid goes from the bucket's plane to its URDF link frame (x, 0, y), the frame the
