@@ -271,6 +271,8 @@ def test_output_bag_holds_every_message_the_nodes_publish_and_nothing_outside_di
     assert summary['retained_soil_volume_m3'] == pytest.approx(truth.soil.volume_m3.max(),
                                                                rel=1e-12)
     assert summary['cycle_time']['cycle_time_s'] > 0.0 and summary['cycle_time']['limited_by']
+    assert (tmp_path / 'out' / summary['files']['bucket_fill']).is_file()
+    assert len(summary['peak_payload_torque_share']) == len(JOINTS)
 
 
 def _assert_soil_state(messages, soil):
