@@ -9,7 +9,7 @@ See docs/hydraulics.md for the equations.
 
 from dataclasses import dataclass
 import math
-from typing import Callable
+from typing import Any, Callable
 
 from excavator_description import schema
 import numpy as np
@@ -197,6 +197,59 @@ def rating_excesses(model: HydraulicModel, summary: CycleSummary, names) -> dict
 
 
 @dataclass(frozen=True)
+class TimeSearch:
+    """The shortest feasible time, the excess that binds there, and what was evaluated.
+
+    ``sweep`` holds the evaluation at each of ``sweep_time_s``; ``found`` the one at
+    ``time_s`` (None when no time is feasible).
+    """
+
+    time_s: float
+    limited_by: str
+    sweep_time_s: np.ndarray
+    sweep: list
+    found: Any
+
+
+def shortest_feasible_time_s(evaluate: Callable[[float], Any],
+                             excesses: Callable[[Any], dict], min_time_s: float,
+                             max_time_s: float, samples: int = 16,
+                             progress: bool = False) -> TimeSearch:
+    """Return the shortest time t at which every excess of ``evaluate(t)`` is <= 0.
+
+    For any uniform time scaling of a fixed path: ``excesses`` maps an evaluation to
+    {name: excess} (> 0 violated). A geometric sweep finds the shortest time above which every
+    swept time is feasible (a coarse guard against a non-monotone load), then Brent's method
+    refines the worst excess to 1e-9 s, and the feasible side of that root is returned.
+    ``limited_by`` names the binding excess, 'lower bound' when even ``min_time_s`` is
+    feasible, and 'infeasible' (time NaN) when even ``max_time_s`` is not.
+    """
+    from tqdm import tqdm
+
+    def worst(evaluation):
+        return max(excesses(evaluation).values())
+
+    times = np.geomspace(min_time_s, max_time_s, samples)
+    sweep = [evaluate(t) for t in tqdm(times, desc='cycle-time sweep', unit='cycle',
+                                       disable=not progress, leave=False)]
+    excess = np.array([worst(e) for e in sweep])
+    if excess[-1] > 0.0:
+        return TimeSearch(math.nan, 'infeasible', times, sweep, None)
+    infeasible = np.flatnonzero(excess > 0.0)
+    if infeasible.size == 0:
+        return TimeSearch(float(times[0]), 'lower bound', times, sweep, sweep[0])
+    k = infeasible[-1]
+    time_s = brentq(lambda t: worst(evaluate(t)), times[k], times[k + 1],
+                    xtol=CYCLE_TIME_TOLERANCE_S, rtol=4 * np.finfo(float).eps)
+    evaluation = evaluate(time_s)
+    while worst(evaluation) > 0.0:  # Brent's root may sit a tolerance on the infeasible side
+        time_s = min(time_s + CYCLE_TIME_TOLERANCE_S, float(times[k + 1]))
+        evaluation = evaluate(time_s)
+    found = excesses(evaluation)
+    return TimeSearch(float(time_s), max(found, key=found.get), times, sweep, evaluation)
+
+
+@dataclass(frozen=True)
 class CycleTimeResult:
     """The shortest feasible cycle time, the rating that binds there, and the sweep."""
 
@@ -213,40 +266,15 @@ def shortest_cycle_time_s(model: HydraulicModel, cycle_for: Callable[[float], Cy
                           progress: bool = False) -> CycleTimeResult:
     """Return the shortest cycle time at which every rating holds (see :func:`rating_excesses`).
 
-    A geometric sweep finds the shortest time above which every swept time is feasible (a
-    coarse guard against a non-monotone load), then Brent's method refines the worst excess to
-    1e-9 s, and the feasible side of that root is returned. ``limited_by`` names the binding
-    rating, 'lower bound' when even ``min_time_s`` is feasible, and 'infeasible' (time NaN)
-    when even ``max_time_s`` is not.
+    :func:`shortest_feasible_time_s` over the summaries of ``cycle_for(t)``.
     """
-    from tqdm import tqdm
-
-    def summary_at(time_s):
-        return summarize(model, evaluate_cycle(model, cycle_for(time_s)))
-
-    def worst(summary):
-        return max(rating_excesses(model, summary, names).values())
-
-    times = np.geomspace(min_time_s, max_time_s, samples)
-    summaries = [summary_at(t) for t in tqdm(times, desc='cycle-time sweep', unit='cycle',
-                                             disable=not progress, leave=False)]
-    excess = np.array([worst(s) for s in summaries])
-    sweep = (times, np.array([s.pump_flow_m3_s for s in summaries]),
-             np.array([s.engine_power_w for s in summaries]))
-    if excess[-1] > 0.0:
-        return CycleTimeResult(math.nan, 'infeasible', *sweep, None)
-    infeasible = np.flatnonzero(excess > 0.0)
-    if infeasible.size == 0:
-        return CycleTimeResult(float(times[0]), 'lower bound', *sweep, summaries[0])
-    k = infeasible[-1]
-    time_s = brentq(lambda t: worst(summary_at(t)), times[k], times[k + 1],
-                    xtol=CYCLE_TIME_TOLERANCE_S, rtol=4 * np.finfo(float).eps)
-    summary = summary_at(time_s)
-    while worst(summary) > 0.0:  # Brent's root may sit a tolerance on the infeasible side
-        time_s = min(time_s + CYCLE_TIME_TOLERANCE_S, float(times[k + 1]))
-        summary = summary_at(time_s)
-    excesses = rating_excesses(model, summary, names)
-    return CycleTimeResult(float(time_s), max(excesses, key=excesses.get), *sweep, summary)
+    search = shortest_feasible_time_s(
+        lambda t: summarize(model, evaluate_cycle(model, cycle_for(t))),
+        lambda summary: rating_excesses(model, summary, names), min_time_s, max_time_s,
+        samples, progress)
+    return CycleTimeResult(search.time_s, search.limited_by, search.sweep_time_s,
+                           np.array([s.pump_flow_m3_s for s in search.sweep]),
+                           np.array([s.engine_power_w for s in search.sweep]), search.found)
 
 
 @dataclass(frozen=True)
