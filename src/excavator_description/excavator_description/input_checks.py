@@ -88,10 +88,10 @@ def check_within(key: str, values, lower, upper, names) -> None:
                             'reach')
 
 
-def stamp_nanoseconds(stamp) -> int:
-    """Nanoseconds of a ``builtin_interfaces/Time``; refuse negative or unnormalized stamps."""
+def stamp_nanoseconds(stamp, name: str = 'header.stamp') -> int:
+    """Nanoseconds of a ``builtin_interfaces`` Time or Duration; refuse negative, unnormalized."""
     if stamp.sec < 0 or stamp.nanosec >= 1_000_000_000:
-        raise InputRejected(f'header.stamp: {stamp.sec} s {stamp.nanosec} ns is not a valid '
+        raise InputRejected(f'{name}: {stamp.sec} s {stamp.nanosec} ns is not a valid '
                             'time (seconds >= 0, nanoseconds < 1e9)')
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 

@@ -12,6 +12,8 @@ DEFAULT_NAMESPACE = '/' + NAMESPACE
 DIAGNOSTICS_TOPIC = '/diagnostics'
 SETPOINT_TOPIC = 'joint_setpoints'
 PLAN_TOPIC = 'planned_trajectory'
+# trajectory_checker's excavator_msgs/srv/CheckTrajectory, for planners.
+CHECK_TRAJECTORY_SERVICE = 'check_trajectory'
 TORQUE_TOPIC = 'joint_torques'
 SOIL_TOPIC = 'soil_force'
 # excavator_msgs/SoilState: the cut, the retained soil and the payload the torques carry.

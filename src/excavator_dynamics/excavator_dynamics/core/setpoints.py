@@ -59,15 +59,32 @@ class SetpointLimits:
         for key, (lower, upper) in self._bounds().items():
             check_within(key, setpoint[key], lower, upper, self.names)
 
+    def outside(self, q_rad, qd_rad_s, qdd_rad_s2) -> dict:
+        """Vectorized form by array: (3, N) True where a joint breaks :meth:`check`'s bound."""
+        result = {}
+        arrays = (q_rad, qd_rad_s, qdd_rad_s2)
+        for key, values, bounds in zip(JOINT_ARRAYS, arrays, self._bounds().values()):
+            lower, upper = (np.reshape(np.asarray(b, dtype=float), (-1, 1)) for b in bounds)
+            result[key] = ~((values >= lower) & (values <= upper))
+        return result
+
     def within(self, q_rad, qd_rad_s, qdd_rad_s2) -> np.ndarray:
         """Vectorized form: per sample of (3, N) arrays, True where :meth:`check` passes."""
-        inside = np.ones(np.shape(q_rad)[-1], dtype=bool)
-        for values, (lower, upper) in zip((q_rad, qd_rad_s, qdd_rad_s2),
-                                          self._bounds().values()):
-            lower, upper = (np.reshape(np.asarray(b, dtype=float), (-1, 1)) for b in (lower,
-                                                                                      upper))
-            inside &= np.all((values >= lower) & (values <= upper), axis=0)
-        return inside
+        outside = self.outside(q_rad, qd_rad_s, qdd_rad_s2).values()
+        return ~np.any([mask.any(axis=0) for mask in outside], axis=0)
+
+    def rate_excesses(self, qd_rad_s, qdd_rad_s2) -> dict:
+        """Per joint, the largest speed and acceleration over their bounds, minus 1.
+
+        The bounds that a uniform time scaling of a path can meet (> 0 violated), named
+        '<joint> speed' and '<joint> acceleration' for a time search.
+        """
+        excess = {}
+        for kind, values, bound in (('speed', qd_rad_s, self.max_speed_rad_s),
+                                    ('acceleration', qdd_rad_s2, self.max_acceleration_rad_s2)):
+            peaks = np.abs(np.asarray(values, dtype=float)).max(axis=-1) / bound - 1.0
+            excess.update({f'{name} {kind}': float(p) for name, p in zip(self.names, peaks)})
+        return excess
 
 
 def ordered_setpoint(joint_names, points, names) -> dict:
