@@ -15,7 +15,7 @@ EXECUTABLES = [
     ('excavator_hydraulics', 'hydraulics_node'), ('excavator_hydraulics', 'sizing_report'),
     ('excavator_bringup', 'bag_recorder'), ('excavator_bringup', 'bag_player'),
     ('excavator_bringup', 'offline_replay'), ('excavator_bringup', 'dig_cycle'),
-    ('excavator_description', 'print_urdf'),
+    ('excavator_description', 'print_urdf'), ('excavator_checker', 'trajectory_checker'),
 ]
 
 

@@ -1,0 +1,1 @@
+"""Feasibility of planned joint trajectories for the excavator: the CheckTrajectory service."""

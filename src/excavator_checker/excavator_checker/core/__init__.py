@@ -1,0 +1,1 @@
+"""The checker's science: JTC-style interpolation, request rules and feasibility (no rclpy)."""

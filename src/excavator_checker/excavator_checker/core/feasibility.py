@@ -1,0 +1,215 @@
+"""Feasibility of a planned trajectory for the machine, and how fast its path could be driven.
+
+The path, sampled on the stack's setpoint grid, goes through the live stack's cores:
+dynamics_node's setpoint bounds (``SetpointLimits``), its ``DynamicsChain`` (soil, torques,
+cylinders; the bucket empty at the first point) and hydraulics_node's chain (``evaluate``).
+Violations are the first sample of each kind. The shortest duration is the hydraulics sizing's
+time search (``shortest_feasible_time_s``) over uniform time scalings of the same path, with
+every rating of ``rating_excesses`` and the speed and acceleration bounds; joint limits, strokes
+and singular linkages are properties of the path that no timing changes.
+"""
+
+from dataclasses import dataclass
+import math
+
+from excavator_description.input_checks import bounded_reason, InputRejected
+from excavator_dynamics.core.pipeline import DynamicsChain, DynamicsResult
+from excavator_dynamics.core.setpoints import SetpointLimits
+from excavator_hydraulics.core.cycle import CycleInputs
+from excavator_hydraulics.core.hydraulics import (
+    CycleSummary, evaluate_cycle, flow_demand_ratio, HydraulicModel, HydraulicState, summarize)
+from excavator_hydraulics.core.sizing import rating_excesses, shortest_feasible_time_s
+from excavator_hydraulics.core.totals import sample_totals
+from excavator_trajectory.core.quintic import JointSamples
+import numpy as np
+
+from .interpolation import JointPath
+from .request import joint_path, NS_PER_S
+
+# Violations that depend on the path alone: no time scaling removes them.
+PATH_KINDS = ('joint limit', 'stroke', 'singular linkage')
+# The time search spans [MIN_SCALE, MAX_SCALE] times the duration (wider where the speed and
+# acceleration bounds need it) and evaluates at most MAX_SEARCH_SAMPLES samples at once.
+MIN_SCALE, MAX_SCALE = 0.01, 10.0
+MAX_SEARCH_SAMPLES = 1_000_000
+# The shortest duration is rounded up to this, so that the retimed points' whole-nanosecond
+# times, each off by up to 0.5 ns, still hold every rating.
+DURATION_RESOLUTION_S = 1e-4
+BOUND_KINDS = {'positions': ('joint limit', 'rad'), 'velocities': ('speed', 'rad/s'),
+               'accelerations': ('acceleration', 'rad/s^2')}
+
+
+@dataclass(frozen=True)
+class Violation:
+    """The first sample of one kind of violation: its time and the cylinder or joint."""
+
+    kind: str
+    time_s: float
+    name: str
+    detail: str
+
+    def __str__(self) -> str:
+        return bounded_reason(f'{self.kind}: {self.name} at t = {self.time_s:.4f} s '
+                              f'({self.detail})')
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One timing of the path through the cores; no hydraulics where a linkage is singular."""
+
+    samples: JointSamples
+    dynamics: DynamicsResult
+    inputs: CycleInputs | None
+    state: HydraulicState | None
+    summary: CycleSummary | None
+
+
+@dataclass(frozen=True)
+class Retimed:
+    """The path at another duration, in the request's joint order: points' times and arrays."""
+
+    time_from_start_ns: np.ndarray
+    derivatives: tuple
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    """The service's answer: violations as text, the shortest duration and the retimed path."""
+
+    feasible: bool
+    violations: list
+    shortest_duration_s: float
+    limited_by: str
+    retimed: Retimed | None
+
+    @classmethod
+    def refused(cls, reason: str) -> 'CheckResult':
+        return cls(False, [bounded_reason(f'request refused: {reason}')], math.nan,
+                   'request refused', None)
+
+
+def _first(mask, names):
+    """Return (sample, row) of the earliest True of a (rows, N) mask, or None."""
+    mask = np.atleast_2d(mask)
+    columns = np.flatnonzero(mask.any(axis=0))
+    if columns.size == 0:
+        return None
+    return int(columns[0]), int(np.flatnonzero(mask[:, columns[0]])[0])
+
+
+class Checker:
+    """The machine's cores, its setpoint bounds and the sample rate a request is checked at."""
+
+    def __init__(self, machine, limits: SetpointLimits, rate_hz: float):
+        self.machine, self.limits, self.rate_hz = machine, limits, rate_hz
+        self.model = HydraulicModel.from_machine(machine)
+        self._chain = DynamicsChain(machine)
+
+    def evaluate(self, path: JointPath, duration_s: float) -> Evaluation:
+        """Sample the path scaled to ``duration_s`` and run it through the cores."""
+        samples = path.sample(duration_s, self.rate_hz)
+        q, qd, qdd = samples.position_rad, samples.velocity_rad_s, samples.acceleration_rad_s2
+        dynamics = self._chain.evaluate(q, qd, qdd)
+        cylinders = dynamics.cylinders
+        if cylinders.singular.any():
+            return Evaluation(samples, dynamics, None, None, None)
+        try:
+            inputs = CycleInputs(samples.time_s, cylinders.force_n, cylinders.velocity_m_s,
+                                 dynamics.joint_torque_n_m, qd, cylinders.length_m)
+        except ValueError as error:  # a non-finite figure: input magnitudes overflow
+            raise InputRejected(f'the cores overflow: {error}') from None
+        state = evaluate_cycle(self.model, inputs)
+        return Evaluation(samples, dynamics, inputs, state, summarize(self.model, state))
+
+    def excesses(self, evaluation: Evaluation) -> dict:
+        """Every rating and rate bound that a time scaling can meet: > 0 violated, by name."""
+        samples = evaluation.samples
+        return {**rating_excesses(self.model, evaluation.summary, self.machine.cylinder_names),
+                **self.limits.rate_excesses(samples.velocity_rad_s,
+                                            samples.acceleration_rad_s2)}
+
+    def violations(self, evaluation: Evaluation) -> list[Violation]:
+        """Return the first sample of each kind of violation, in the order of the sample."""
+        time_s = evaluation.samples.time_s
+        found = [Violation(kind, float(time_s[at[0]]), names[at[1]], detail(*at))
+                 for kind, mask, names, detail in self._rules(evaluation)
+                 if (at := _first(mask, names)) is not None]
+        return sorted(found, key=lambda v: v.time_s)
+
+    def _rules(self, evaluation: Evaluation):
+        """Yield (kind, (rows, N) mask, row names, detail(sample n, row r)) of every rule."""
+        samples, cylinders = evaluation.samples, evaluation.dynamics.cylinders
+        arrays = (samples.position_rad, samples.velocity_rad_s, samples.acceleration_rad_s2)
+        joints, names = self.limits.names, self.machine.cylinder_names
+        for (key, mask), values in zip(self.limits.outside(*arrays).items(), arrays):
+            kind, unit = BOUND_KINDS[key]
+            yield kind, mask, joints, lambda n, r, v=values, u=unit: f'{v[r, n]:.4g} {u}'
+        yield 'stroke', ~cylinders.within_stroke, names, \
+            lambda n, r: f'length {cylinders.length_m[r, n]:.4f} m'
+        yield 'singular linkage', cylinders.singular, names, lambda n, r: 'force unbounded'
+        state, model = evaluation.state, self.model
+        if state is None:
+            return
+        yield 'cavitation', state.cavitating, names, lambda n, r: (
+            f'fed chamber {state.fed_chamber_pressure_pa[r, n]:.4g} Pa below the vapour '
+            f'pressure {model.vapour_pressure_pa:.4g} Pa')
+        yield 'relief', state.above_relief, names, lambda n, r: (
+            f'return chamber {state.return_chamber_pressure_pa[r, n]:.4g} Pa above the relief '
+            f'{model.relief_pressure_pa:.4g} Pa')
+        yield 'valve capacity', flow_demand_ratio(state) > 1.0, names, lambda n, r: (
+            f'demand {state.flow_demand_m3_s[r, n]:.4g} m^3/s above the capacity '
+            f'{state.valve_capacity_m3_s[r, n]:.4g} m^3/s')
+        yield 'undersized', state.undersized, names, lambda n, r: (
+            f'meter-in drop {state.valve_pressure_drop_pa[r, n]:.4g} Pa: no valve drop left')
+        totals = sample_totals(model, state)
+        yield 'pump flow', totals['pump_flow_m3_s'][0] > model.rated_pump_flow_m3_s, \
+            ('pump',), lambda n, r: (f'{totals["pump_flow_m3_s"][0, n]:.4g} m^3/s above the '
+                                     f'rated {model.rated_pump_flow_m3_s:.4g} m^3/s')
+        yield 'engine power', totals['power_w'][2] > model.available_engine_power_w, \
+            ('engine',), lambda n, r: (f'{totals["power_w"][2, n]:.4g} W above the available '
+                                       f'{model.available_engine_power_w:.4g} W')
+
+    def search_bounds_s(self, path: JointPath, evaluation: Evaluation) -> tuple[float, float]:
+        """Return the time search's range: about the duration, reaching the rate bounds."""
+        samples = evaluation.samples
+        need = max(np.abs(samples.velocity_rad_s).max() / self.limits.max_speed_rad_s,
+                   math.sqrt(np.abs(samples.acceleration_rad_s2).max()
+                             / self.limits.max_acceleration_rad_s2))
+        duration = path.duration_s
+        high = min(duration * MAX_SCALE * max(1.0, need), MAX_SEARCH_SAMPLES / self.rate_hz)
+        return min(duration * max(MIN_SCALE, 0.5 * need), 0.5 * high), high
+
+    def check(self, joint_names, points) -> CheckResult:
+        """Answer one request: feasibility as planned, the shortest duration, the retimed path."""
+        try:
+            path, times_ns = joint_path(joint_names, points, self.limits.names, self.rate_hz)
+            order = [self.limits.names.index(name) for name in joint_names]
+            evaluation = self.evaluate(path, path.duration_s)
+            violations = self.violations(evaluation)
+            fixed = [v for v in violations if v.kind in PATH_KINDS]
+            if fixed:
+                return CheckResult(False, [str(v) for v in violations], math.nan,
+                                   fixed[0].kind, None)
+            search = shortest_feasible_time_s(
+                lambda t: self.evaluate(path, t), self.excesses,
+                *self.search_bounds_s(path, evaluation))
+        except InputRejected as error:
+            return CheckResult.refused(str(error))
+        shortest_s = math.ceil(search.time_s / DURATION_RESOLUTION_S) * DURATION_RESOLUTION_S \
+            if math.isfinite(search.time_s) else math.nan
+        retimed = None if math.isnan(shortest_s) else retime(path, times_ns, shortest_s, order)
+        return CheckResult(not violations, [str(v) for v in violations], shortest_s,
+                           search.limited_by, retimed)
+
+
+def retime(path: JointPath, times_ns, duration_s: float, order) -> Retimed:
+    """Return the path's points scaled uniformly to ``duration_s``, joints in ``order``."""
+    factor = duration_s / path.duration_s
+    start_ns = int(times_ns[0])
+    scaled_ns = start_ns + np.round((np.asarray(times_ns) - start_ns) * factor).astype(np.int64)
+    return Retimed(scaled_ns, tuple(d[order] for d in path.scaled(factor).derivatives))
+
+
+def sec_nanosec(nanoseconds: int) -> tuple[int, int]:
+    """Return (sec, nanosec) of a time in nanoseconds (a builtin_interfaces Duration's)."""
+    return int(nanoseconds) // NS_PER_S, int(nanoseconds) % NS_PER_S

@@ -1,0 +1,80 @@
+"""trajectory_checker: the feasibility of a planned JointTrajectory, and its shortest duration.
+
+Serves excavator_msgs/srv/CheckTrajectory (``check_trajectory``): the trajectory's points are
+joined as joint_trajectory_controller joins them, sampled at ``sample_rate_hz`` and run through
+the live stack's cores; the answer is the first sample of each kind of violation, the shortest
+uniform time scaling of the same path that holds every rating, and that path retimed. A bad
+request is answered feasible: false with the reason. Idle between requests.
+"""
+
+from builtin_interfaces.msg import Duration
+from excavator_checker.core.feasibility import Checker, sec_nanosec
+from excavator_checker.core.interpolation import DERIVATIVES
+from excavator_description.input_checks import bounded_reason
+from excavator_dynamics.core.setpoints import BOUND_PARAMETERS, SetpointLimits
+from excavator_msgs.srv import CheckTrajectory
+from excavator_ros_common.node_main import run_node
+from excavator_ros_common.parameters import (
+    declare_read_only, float_range, MachineDescriptionRejected, MachineParameters)
+from excavator_ros_common.topics import CHECK_TRAJECTORY_SERVICE, NAMESPACE
+from excavator_trajectory.core.quintic import REFERENCE_RATE_HZ
+from rclpy.node import Node
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+BOUND_DESCRIPTIONS = {
+    'max_joint_speed_rad_s': ('a sample with a joint faster than this is a speed violation, '
+                              "as dynamics_node's bound of that name [rad/s]", (1e-3, 1e3)),
+    'max_joint_acceleration_rad_s2': (
+        'a sample with a joint acceleration above this is an acceleration violation, as '
+        "dynamics_node's bound of that name [rad/s^2]", (1e-3, 1e5)),
+}
+
+
+class TrajectoryCheckerNode(Node):
+    """Converts CheckTrajectory requests for the Checker core and its answers into responses."""
+
+    def __init__(self):
+        super().__init__('trajectory_checker', namespace=NAMESPACE)
+        self._bounds = {name: declare_read_only(
+            self, name, default, BOUND_DESCRIPTIONS[name][0],
+            floating_point_range=float_range(*BOUND_DESCRIPTIONS[name][1]))
+            for name, _, default in BOUND_PARAMETERS}
+        self._rate_hz = declare_read_only(
+            self, 'sample_rate_hz', REFERENCE_RATE_HZ,
+            "the trajectory is sampled at this rate, as trajectory_node's setpoints [Hz]",
+            floating_point_range=float_range(1.0, 2000.0))
+        self._use_machine(MachineParameters(self, on_change=self._use_machine).machine)
+        service = self.create_service(CheckTrajectory, CHECK_TRAJECTORY_SERVICE, self._on_check)
+        self.get_logger().info(f'checking trajectories on {service.service_name} at '
+                               f'{self._rate_hz:g} Hz')
+
+    def _use_machine(self, machine) -> None:
+        self._checker = Checker(machine, SetpointLimits.from_parameters(machine, self._bounds),
+                                self._rate_hz)
+
+    def _on_check(self, request, response):
+        trajectory = request.trajectory
+        result = self._checker.check(trajectory.joint_names, trajectory.points)
+        response.feasible = result.feasible
+        response.violations = result.violations
+        response.shortest_duration_s = result.shortest_duration_s
+        response.limited_by = result.limited_by
+        response.retimed.header = trajectory.header
+        if result.retimed is not None:
+            response.retimed.joint_names = list(trajectory.joint_names)
+            response.retimed.points = [
+                JointTrajectoryPoint(time_from_start=Duration(sec=sec, nanosec=nanosec),
+                                     **{key: column.tolist()
+                                        for key, column in zip(DERIVATIVES, columns)})
+                for (sec, nanosec), *columns in zip(
+                    map(sec_nanosec, result.retimed.time_from_start_ns),
+                    *(d.T for d in result.retimed.derivatives))]
+        self.get_logger().info(bounded_reason(
+            f'{len(trajectory.points)} points: feasible {result.feasible}, shortest '
+            f'{result.shortest_duration_s:.4f} s ({result.limited_by}); '
+            f'{"; ".join(result.violations) or "no violation"}'))
+        return response
+
+
+def main(args=None):
+    run_node(TrajectoryCheckerNode, 'trajectory_checker', (MachineDescriptionRejected,), args)

@@ -1,0 +1,146 @@
+"""The checker's answers: refusals by name, path-only violations, a closed-form speed limit."""
+
+import math
+from types import SimpleNamespace
+
+from excavator_checker.core.feasibility import Checker, DURATION_RESOLUTION_S
+from excavator_checker.core.request import joint_path
+from excavator_description import load_machine
+from excavator_description.input_checks import MAX_REASON_CHARS
+from excavator_dynamics.core.setpoints import SetpointLimits
+from excavator_trajectory.core.quintic import (
+    REFERENCE_DIG_GOAL_RAD, REFERENCE_DIG_START_RAD, rest_to_rest)
+import numpy as np
+import pytest
+
+MACHINE = load_machine()
+NAMES = list(MACHINE.joint_names)
+RATE_HZ = 100.0
+
+
+def checker(**bounds) -> Checker:
+    return Checker(MACHINE, SetpointLimits.from_machine(MACHINE, **bounds), RATE_HZ)
+
+
+def point(time_ns, positions, velocities=(), accelerations=()):
+    duration = SimpleNamespace(sec=int(time_ns) // 10**9, nanosec=int(time_ns) % 10**9)
+    return SimpleNamespace(positions=list(positions), velocities=list(velocities),
+                           accelerations=list(accelerations), time_from_start=duration)
+
+
+def dig_points(duration_s, count=21, start=REFERENCE_DIG_START_RAD,
+               goal=REFERENCE_DIG_GOAL_RAD):
+    """Return the quintic rest-to-rest dig's points, positions, velocities and accelerations."""
+    knots = rest_to_rest(start, goal, duration_s, np.linspace(0.0, duration_s, count))
+    return [point(round(t * 1e9), q, qd, qdd) for t, q, qd, qdd in zip(
+        knots.time_s, knots.position_rad.T, knots.velocity_rad_s.T, knots.acceleration_rad_s2.T)]
+
+
+def at_time(points, index, time_ns):
+    return [*points[:index], point(time_ns, points[index].positions), *points[index + 1:]]
+
+
+GOOD = [point(0, [0.1, -0.5, -0.4]), point(500_000_000, [0.2, -0.6, -0.5]),
+        point(1_000_000_000, [0.3, -0.7, -0.6])]
+NAN = float('nan')
+
+
+@pytest.mark.parametrize('names, points, fragment', [
+    (NAMES, [], '0 point(s)'),
+    (NAMES, GOOD[:1], '1 point(s)'),
+    (['boom', 'arm', 'stick'], GOOD, "unknown ['stick']"),
+    (['boom', 'arm'], GOOD, "missing ['bucket']"),
+    (['boom', 'arm', 'arm'], GOOD, 'duplicated joint names'),
+    (NAMES, [GOOD[0], point(5e8, [0.2, NAN, -0.5]), GOOD[2]], 'point 1: positions: non-finite'),
+    (NAMES, [GOOD[0], point(5e8, [0.2, -0.6, -0.5], [0.0, math.inf, 0.0]), GOOD[2]],
+     'point 1: velocities: non-finite'),
+    (NAMES, [GOOD[0], point(5e8, [0.2, -0.6, -0.5], [0.0] * 3), GOOD[2]],
+     'point 1 gives positions/velocities, point 0 positions'),
+    (NAMES, [GOOD[0], point(5e8, [0.2, -0.6]), GOOD[2]], 'point 1: positions: expected 3'),
+    (NAMES, [point(0, [0.1, -0.5, -0.4], [0.0] * 3), point(1e9, [0.2, -0.6, -0.5], [0.0] * 2)],
+     'point 1: velocities: expected 3'),
+    (NAMES, [point(0, [0.1, -0.5, -0.4], (), [0.0] * 3), point(1e9, [0.2, -0.6, -0.5])],
+     'accelerations need velocities'),
+    (NAMES, at_time(GOOD, 2, 500_000_000), 'point 2: time_from_start 0.5 s is not after'),
+    (NAMES, at_time(GOOD, 1, 1_200_000_000), 'point 2: time_from_start 1.0 s is not after'),
+    (NAMES, [GOOD[0], point(-1, GOOD[1].positions), GOOD[2]], 'point 1: time_from_start'),
+    (NAMES, [point(0, GOOD[0].positions), point(2000 * 10**9, GOOD[1].positions)],
+     'samples a request may have'),
+])
+def test_a_bad_request_is_refused_with_its_reason(names, points, fragment):
+    result = checker().check(names, points)
+    assert not result.feasible and result.limited_by == 'request refused'
+    assert math.isnan(result.shortest_duration_s) and result.retimed is None
+    assert len(result.violations) == 1 and fragment in result.violations[0], result.violations
+    assert len(result.violations[0]) <= MAX_REASON_CHARS
+
+
+def test_a_nan_velocity_is_refused():
+    points = [point(0, GOOD[0].positions, [0.0] * 3), point(1e9, GOOD[1].positions, [NAN] * 3)]
+    assert 'point 1: velocities: non-finite' in checker().check(NAMES, points).violations[0]
+
+
+def test_a_huge_request_gets_a_bounded_reason():
+    names = [f'joint_{i}_' + 'x' * 1000 for i in range(50)]
+    result = checker().check(names, GOOD)
+    assert len(result.violations[0]) <= MAX_REASON_CHARS and 'joint names' in result.violations[0]
+
+
+def test_a_path_past_a_joint_limit_has_no_feasible_duration():
+    upper = MACHINE.joint_upper_limit_rad[1]
+    points = dig_points(10.0, goal=(0.65, upper + 0.2, -2.10))
+    result = checker().check(NAMES, points)
+    assert not result.feasible and result.limited_by == 'joint limit'
+    assert math.isnan(result.shortest_duration_s) and result.retimed is None
+    limit = [v for v in result.violations if v.startswith('joint limit')]
+    # The quintic passes the limit where its blend reaches the limit's share of the motion.
+    share = (upper - REFERENCE_DIG_START_RAD[1]) / (upper + 0.2 - REFERENCE_DIG_START_RAD[1])
+    s = np.linspace(0.0, 1.0, 100_001)
+    crossing_s = 10.0 * s[np.argmax(10 * s**3 - 15 * s**4 + 6 * s**5 > share)]
+    assert limit and limit[0].startswith('joint limit: arm at t = ')
+    assert float(limit[0].split('t = ')[1].split(' s')[0]) == pytest.approx(crossing_s, abs=0.011)
+
+
+def test_a_speed_bound_sets_the_closed_form_shortest_duration():
+    # The quintic's peak speed is 15/8 |delta| / T: the arm's 2.0 rad at 0.1 rad/s needs 37.5 s.
+    result = checker(max_speed_rad_s=0.1).check(NAMES, dig_points(60.0))
+    assert result.feasible and result.limited_by == 'arm speed'
+    assert result.shortest_duration_s == pytest.approx(37.5, abs=2 * DURATION_RESOLUTION_S)
+    slower = checker(max_speed_rad_s=0.1).check(NAMES, dig_points(30.0))
+    assert not slower.feasible and slower.violations[0].startswith('speed: arm at t = ')
+
+
+def test_an_acceleration_bound_sets_the_closed_form_shortest_duration():
+    # The quintic's peak acceleration is 10 / sqrt(3) |delta| / T^2 (at s = (3 -+ sqrt 3) / 6).
+    peak = 10.0 / math.sqrt(3.0) * 2.0
+    result = checker(max_acceleration_rad_s2=0.01).check(NAMES, dig_points(60.0, count=61))
+    assert result.limited_by == 'arm acceleration'
+    assert result.shortest_duration_s == pytest.approx(math.sqrt(peak / 0.01), rel=1e-4)
+
+
+def test_the_retimed_points_scale_times_velocities_and_accelerations_uniformly():
+    names = ['bucket', 'boom', 'arm']  # the request's order is the answer's
+    order = [NAMES.index(n) for n in names]
+    points = [point(p.time_from_start.sec * 10**9 + p.time_from_start.nanosec,
+                    *(np.asarray(getattr(p, key))[order] for key in (
+                        'positions', 'velocities', 'accelerations')))
+              for p in dig_points(10.0)]
+    result = checker().check(names, points)
+    factor = result.shortest_duration_s / 10.0
+    retimed = result.retimed
+    times = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in points])
+    np.testing.assert_allclose(retimed.time_from_start_ns * 1e-9, times * factor, atol=1e-9)
+    for order_k, key in enumerate(('positions', 'velocities', 'accelerations')):
+        given = np.array([getattr(p, key) for p in points]).T
+        np.testing.assert_allclose(retimed.derivatives[order_k], given / factor**order_k,
+                                   atol=1e-15)
+
+
+def test_feasible_means_every_excess_is_held():
+    ours = checker()
+    for duration_s in (8.0, 12.0, 16.0):
+        points = dig_points(duration_s)
+        result = ours.check(NAMES, points)
+        path, _ = joint_path(NAMES, points, NAMES, RATE_HZ)
+        excesses = ours.excesses(ours.evaluate(path, duration_s))
+        assert result.feasible == (max(excesses.values()) <= 0.0), (duration_s, excesses)

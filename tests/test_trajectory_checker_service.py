@@ -1,0 +1,69 @@
+"""trajectory_checker over real Fast DDS: it answers trajectory_node's own plan, as the core does.
+
+The plan comes from a running trajectory_node (its transient-local planned_trajectory), the
+answer over /excavator/check_trajectory; bad requests are answered, and the node goes on.
+"""
+
+from excavator_checker.core.feasibility import Checker
+from excavator_description import load_machine
+from excavator_dynamics.core.setpoints import SetpointLimits
+from excavator_msgs.srv import CheckTrajectory
+from excavator_trajectory.core.quintic import REFERENCE_RATE_HZ
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from topic_support import wait_for
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                     reliability=ReliabilityPolicy.RELIABLE)
+
+
+def call(client, trajectory, timeout_s=60.0):
+    """Return the service's response to ``trajectory``."""
+    future = client.call_async(CheckTrajectory.Request(trajectory=trajectory))
+    assert wait_for(future.done, timeout_s), 'no response'
+    return future.result()
+
+
+def _seconds(duration):
+    return duration.sec + duration.nanosec * 1e-9
+
+
+def test_the_service_answers_the_planned_dig_as_the_core_and_refuses_bad_requests(launch,
+                                                                                  test_node):
+    plans = []
+    test_node.create_subscription(JointTrajectory, '/excavator/planned_trajectory',
+                                  plans.append, LATCHED)
+    launch('excavator_trajectory', 'trajectory_node', '-p', 'start_delay_s:=0.0')
+    checker = launch('excavator_checker', 'trajectory_checker')
+    client = test_node.create_client(CheckTrajectory, '/excavator/check_trajectory')
+    assert wait_for(lambda: plans, 20.0), 'no plan from trajectory_node'
+    assert wait_for(client.service_is_ready, 20.0), checker.output()
+    plan = plans[0]
+
+    answer = call(client, plan)
+    machine = load_machine()
+    expected = Checker(machine, SetpointLimits.from_machine(machine),
+                       REFERENCE_RATE_HZ).check(plan.joint_names, plan.points)
+    assert (answer.feasible, list(answer.violations), answer.limited_by) == (
+        expected.feasible, expected.violations, expected.limited_by)
+    assert answer.shortest_duration_s == expected.shortest_duration_s
+    assert not answer.feasible and answer.limited_by == 'pump flow'
+    retimed = answer.retimed
+    assert list(retimed.joint_names) == list(plan.joint_names)
+    assert len(retimed.points) == len(plan.points)
+    assert abs(_seconds(retimed.points[-1].time_from_start)
+               - answer.shortest_duration_s) < 1e-9
+
+    again = call(client, retimed)
+    assert again.feasible and list(again.violations) == [], again.violations
+
+    refused = call(client, JointTrajectory(joint_names=list(plan.joint_names)))
+    assert not refused.feasible and refused.limited_by == 'request refused'
+    assert 'point(s)' in refused.violations[0]
+    nan = JointTrajectory(joint_names=list(plan.joint_names), points=[
+        plan.points[0], JointTrajectoryPoint(positions=[float('nan')] * 3,
+                                             time_from_start=plan.points[1].time_from_start)])
+    refused = call(client, nan)
+    assert not refused.feasible and 'non-finite' in refused.violations[0]
+    assert checker.poll() is None, checker.output()
+    assert checker.stop() == 0 and 'Traceback' not in checker.output()
