@@ -195,7 +195,8 @@ class Checker:
                 *self.search_bounds_s(path, evaluation))
         except InputRejected as error:
             return CheckResult.refused(str(error))
-        shortest_s = math.ceil(search.time_s / DURATION_RESOLUTION_S) * DURATION_RESOLUTION_S \
+        steps_per_s = round(1.0 / DURATION_RESOLUTION_S)
+        shortest_s = math.ceil(search.time_s * steps_per_s) / steps_per_s \
             if math.isfinite(search.time_s) else math.nan
         retimed = None if math.isnan(shortest_s) else retime(path, times_ns, shortest_s, order)
         return CheckResult(not violations, [str(v) for v in violations], shortest_s,
