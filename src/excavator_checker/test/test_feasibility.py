@@ -10,6 +10,7 @@ from excavator_description.input_checks import MAX_REASON_CHARS
 from excavator_dynamics.core.setpoints import SetpointLimits
 from excavator_trajectory.core.quintic import (
     REFERENCE_DIG_GOAL_RAD, REFERENCE_DIG_START_RAD, rest_to_rest)
+from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -144,3 +145,31 @@ def test_feasible_means_every_excess_is_held():
         path, _ = joint_path(NAMES, points, NAMES, RATE_HZ)
         excesses = ours.excesses(ours.evaluate(path, duration_s))
         assert result.feasible == (max(excesses.values()) <= 0.0), (duration_s, excesses)
+
+
+VALUES = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.floats(-3.0, 3.0))
+# Rates within about 10 times the bounds keep the time search's longest duration short.
+FINITE = st.lists(st.floats(-100.0, 100.0), min_size=3, max_size=3)
+ARRAYS = st.one_of(st.lists(VALUES, max_size=4), FINITE, st.lists(st.floats(-3.0, 3.0),
+                                                                  min_size=3, max_size=3))
+ANY_POINTS = st.lists(st.builds(point, st.integers(-10**9, 3 * 10**9), ARRAYS, ARRAYS, ARRAYS),
+                      max_size=5)
+# Well-formed requests of any magnitude: increasing times, three finite values per field.
+INSIDE = st.tuples(*(st.floats(low, high) for low, high in zip(
+    MACHINE.joint_lower_limit_rad, MACHINE.joint_upper_limit_rad)))
+WELL_FORMED = st.lists(st.integers(0, 3 * 10**9), min_size=2, max_size=5, unique=True).flatmap(
+    lambda times: st.tuples(*(st.builds(point, st.just(t), st.one_of(FINITE, INSIDE), FINITE,
+                                        FINITE) for t in sorted(times))).map(list))
+JOINT_NAMES = st.one_of(st.just(NAMES), st.permutations(NAMES),
+                        st.lists(st.sampled_from([*NAMES, 'stick', '']), max_size=4))
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(names=JOINT_NAMES, points=st.one_of(ANY_POINTS, WELL_FORMED))
+def test_any_request_gets_an_answer_with_bounded_texts(names, points):
+    result = checker().check(names, points)
+    assert result.feasible == (not result.violations)
+    assert all(len(text) <= MAX_REASON_CHARS for text in result.violations)
+    assert (result.retimed is None) == math.isnan(result.shortest_duration_s)
+    if result.limited_by == 'request refused':
+        assert len(result.violations) == 1 and not result.feasible

@@ -31,7 +31,7 @@ PATH_KINDS = ('joint limit', 'stroke', 'singular linkage')
 # The time search spans [MIN_SCALE, MAX_SCALE] times the duration (wider where the speed and
 # acceleration bounds need it) and evaluates at most MAX_SEARCH_SAMPLES samples at once.
 MIN_SCALE, MAX_SCALE = 0.01, 10.0
-MAX_SEARCH_SAMPLES = 1_000_000
+MAX_SEARCH_SAMPLES = 100_000  # about 1.5 s and 120 MB per evaluation
 # The shortest duration is rounded up to this, so that the retimed points' whole-nanosecond
 # times, each off by up to 0.5 ns, still hold every rating.
 DURATION_RESOLUTION_S = 1e-4
@@ -59,7 +59,6 @@ class Evaluation:
 
     samples: JointSamples
     dynamics: DynamicsResult
-    inputs: CycleInputs | None
     state: HydraulicState | None
     summary: CycleSummary | None
 
@@ -112,21 +111,30 @@ class Checker:
         dynamics = self._chain.evaluate(q, qd, qdd)
         cylinders = dynamics.cylinders
         if cylinders.singular.any():
-            return Evaluation(samples, dynamics, None, None, None)
+            return Evaluation(samples, dynamics, None, None)
         try:
             inputs = CycleInputs(samples.time_s, cylinders.force_n, cylinders.velocity_m_s,
                                  dynamics.joint_torque_n_m, qd, cylinders.length_m)
         except ValueError as error:  # a non-finite figure: input magnitudes overflow
             raise InputRejected(f'the cores overflow: {error}') from None
         state = evaluate_cycle(self.model, inputs)
-        return Evaluation(samples, dynamics, inputs, state, summarize(self.model, state))
+        return Evaluation(samples, dynamics, state, summarize(self.model, state))
 
     def excesses(self, evaluation: Evaluation) -> dict:
-        """Every rating and rate bound that a time scaling can meet: > 0 violated, by name."""
+        """Every rating and bound as an excess by name (> 0 violated), for the time search.
+
+        Ratings (``rating_excesses``) and rate bounds scale with time; a path-only violation
+        (at this timing's samples) counts as an excess of 1, so no retimed path has one.
+        """
         samples = evaluation.samples
-        return {**rating_excesses(self.model, evaluation.summary, self.machine.cylinder_names),
-                **self.limits.rate_excesses(samples.velocity_rad_s,
-                                            samples.acceleration_rad_s2)}
+        excess = {f'{v.name} {v.kind}': 1.0 for v in self.violations(evaluation)
+                  if v.kind in PATH_KINDS}
+        excess.update(self.limits.rate_excesses(samples.velocity_rad_s,
+                                                samples.acceleration_rad_s2))
+        if evaluation.summary is not None:
+            excess.update(rating_excesses(self.model, evaluation.summary,
+                                          self.machine.cylinder_names))
+        return excess
 
     def violations(self, evaluation: Evaluation) -> list[Violation]:
         """Return the first sample of each kind of violation, in the order of the sample."""

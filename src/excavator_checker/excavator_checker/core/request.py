@@ -12,9 +12,9 @@ import numpy as np
 
 from .interpolation import DERIVATIVES, JointPath
 
-# Bounds that keep one request's memory and time small: a plan of 100 s at 1 kHz.
+# Bounds that keep one request's memory and time small: 200 s at 100 Hz.
 MAX_POINTS = 100_000
-MAX_SAMPLES = 100_000
+MAX_SAMPLES = 20_000
 NS_PER_S = 1_000_000_000
 
 
