@@ -35,6 +35,8 @@ MAX_SEARCH_SAMPLES = 100_000  # about 1.5 s and 120 MB per evaluation
 # The shortest duration is rounded up to this, so that the retimed points' whole-nanosecond
 # times, each off by up to 0.5 ns, still hold every rating.
 DURATION_RESOLUTION_S = 1e-4
+# Rows of sample_totals: the delivered pump flow, the engine power demand.
+DELIVERED_ROW, ENGINE_ROW = 0, 2
 BOUND_KINDS = {'positions': ('joint limit', 'rad'), 'velocities': ('speed', 'rad/s'),
                'accelerations': ('acceleration', 'rad/s^2')}
 
@@ -87,7 +89,7 @@ class CheckResult:
                    'request refused', None)
 
 
-def _first(mask, names):
+def _first(mask):
     """Return (sample, row) of the earliest True of a (rows, N) mask, or None."""
     mask = np.atleast_2d(mask)
     columns = np.flatnonzero(mask.any(axis=0))
@@ -141,7 +143,7 @@ class Checker:
         time_s = evaluation.samples.time_s
         found = [Violation(kind, float(time_s[at[0]]), names[at[1]], detail(*at))
                  for kind, mask, names, detail in self._rules(evaluation)
-                 if (at := _first(mask, names)) is not None]
+                 if (at := _first(mask)) is not None]
         return sorted(found, key=lambda v: v.time_s)
 
     def _rules(self, evaluation: Evaluation):
@@ -170,12 +172,12 @@ class Checker:
         yield 'undersized', state.undersized, names, lambda n, r: (
             f'meter-in drop {state.valve_pressure_drop_pa[r, n]:.4g} Pa: no valve drop left')
         totals = sample_totals(model, state)
-        yield 'pump flow', totals['pump_flow_m3_s'][0] > model.rated_pump_flow_m3_s, \
-            ('pump',), lambda n, r: (f'{totals["pump_flow_m3_s"][0, n]:.4g} m^3/s above the '
-                                     f'rated {model.rated_pump_flow_m3_s:.4g} m^3/s')
-        yield 'engine power', totals['power_w'][2] > model.available_engine_power_w, \
-            ('engine',), lambda n, r: (f'{totals["power_w"][2, n]:.4g} W above the available '
-                                       f'{model.available_engine_power_w:.4g} W')
+        flow, engine = totals['pump_flow_m3_s'][DELIVERED_ROW], totals['power_w'][ENGINE_ROW]
+        yield 'pump flow', flow > model.rated_pump_flow_m3_s, ('pump',), lambda n, r: (
+            f'{flow[n]:.4g} m^3/s above the rated {model.rated_pump_flow_m3_s:.4g} m^3/s')
+        yield 'engine power', engine > model.available_engine_power_w, ('engine',), \
+            lambda n, r: (f'{engine[n]:.4g} W above the available '
+                          f'{model.available_engine_power_w:.4g} W')
 
     def search_bounds_s(self, path: JointPath, evaluation: Evaluation) -> tuple[float, float]:
         """Return the time search's range: about the duration, reaching the rate bounds."""
