@@ -75,3 +75,23 @@ def test_the_nodes_cut_rule_step_by_step_equals_the_vectorized_one():
         scalar.append(starts_cut(tfs, stamp, previous) or previous is None)
         previous = stamp
     assert np.flatnonzero(scalar).tolist() == cut_starts(time_from_start_ns, stamps_ns).tolist()
+
+
+def test_the_bounds_per_array_name_what_the_scalar_check_refuses():
+    inside = (MACHINE.joint_lower_limit_rad + MACHINE.joint_upper_limit_rad) / 2
+    q, qd, qdd = (np.repeat(np.asarray(a, dtype=float)[:, None], 3, axis=1)
+                  for a in (inside, [0.0] * 3, [0.0] * 3))
+    q[0, 1], qd[1, 2], qdd[2, 0] = MACHINE.joint_upper_limit_rad[0] + 0.1, -2.5, 5.5
+    outside = LIMITS.outside(q, qd, qdd)
+    assert {key: np.argwhere(mask).tolist() for key, mask in outside.items()} == {
+        'positions': [[0, 1]], 'velocities': [[1, 2]], 'accelerations': [[2, 0]]}
+    for k in range(3):
+        assert LIMITS.within(q, qd, qdd)[k] == _scalar_takes(q[:, k], qd[:, k], qdd[:, k], 0, 0)
+
+
+def test_rate_excesses_are_each_joints_peak_over_its_bound_minus_one():
+    qd = np.array([[0.5, -1.0], [3.0, 0.0], [0.0, -2.0]])
+    qdd = np.array([[1.0, 0.0], [0.0, -10.0], [2.5, 0.0]])
+    assert LIMITS.rate_excesses(qd, qdd) == {
+        'boom speed': -0.5, 'arm speed': 0.5, 'bucket speed': 0.0,
+        'boom acceleration': -0.8, 'arm acceleration': 1.0, 'bucket acceleration': -0.5}
