@@ -12,7 +12,7 @@ from excavator_bringup.dig_cycle import trajectory_parameters
 from excavator_bringup.processes import find_executable
 from excavator_description import load_description_tree, load_machine
 from excavator_dynamics.core.setpoints import SetpointLimits
-from geometry_msgs.msg import Vector3Stamped
+from excavator_msgs.msg import HydraulicState
 import numpy as np
 import pytest
 from rclpy.time import Time
@@ -23,13 +23,11 @@ import yaml
 CYCLE_TIME_S = 2.0
 # Not the reference machine's soil: the report must follow the parameter file's override.
 SOIL_PRESET = 'clay'
-HYDRAULICS = ['/excavator/hydraulics/' + name for name in (
-    'cylinder_pressure_drop_pa', 'fed_chamber_pressure_pa', 'return_chamber_pressure_pa',
-    'valve_pressure_drop_pa', 'pressure_margin', 'return_pressure_margin', 'flow_demand_m3_s',
-    'valve_capacity_m3_s', 'flow_margin_m3_s', 'joint_power_w', 'power_w', 'pump_flow_m3_s')]
+HYDRAULICS = '/excavator/hydraulic_state'
+RATINGS = '/excavator/hydraulic_ratings'
 SOIL_STATE = '/excavator/soil_state'
 OUTPUTS = ['/excavator/joint_torques', '/excavator/soil_force', SOIL_STATE,
-           '/excavator/cylinders'] + HYDRAULICS
+           '/excavator/cylinders', HYDRAULICS]
 
 
 def _params_file(tmp_path: Path) -> Path:
@@ -59,7 +57,7 @@ def recorded(tmp_path_factory):
 
 
 def _bag_messages(bag_path, topic):
-    """Return {stamp ns: message} of one topic, decoded by rosbags."""
+    """Return {stamp ns: message} of one topic, decoded by rosbags (our types registered)."""
     typestore = typestore_with_our_messages()
     with BagReader(bag_path) as bag:
         decoded = (typestore.deserialize_cdr(data, type_name)
@@ -81,7 +79,7 @@ def test_dig_cycle_records_every_message_and_reports_what_the_cores_compute(reco
     torques = {s: m.effort for s, m in _bag_messages(output / 'bag',
                                                      '/excavator/joint_torques').items()}
     for topic in ('/excavator/joint_setpoints', '/excavator/joint_torques',
-                  '/excavator/soil_force', SOIL_STATE, '/excavator/cylinders'):
+                  '/excavator/soil_force', SOIL_STATE, '/excavator/cylinders', HYDRAULICS):
         assert counts[topic] == expected, (topic, counts)
 
     machine = load_machine(overrides={'soil.preset': SOIL_PRESET})
@@ -152,9 +150,11 @@ def test_dig_cycle_refuses_an_existing_output_dir(tmp_path):
 
 
 def _fields(message) -> list:
-    """Return the numbers and names of an output message, in a comparable form."""
-    if hasattr(message, 'vector'):
-        return [message.vector.x, message.vector.y, message.vector.z]
+    """Return the numbers of an output message, in a comparable form."""
+    if hasattr(message, 'cylinder_names'):  # HydraulicState, of rclpy or rosbags
+        return [float(v) for name in HydraulicState.get_fields_and_field_types()
+                if name not in ('header', 'cylinder_names', 'joint_names')
+                for v in np.atleast_1d(getattr(message, name))]
     if hasattr(message, 'wrench'):
         force, torque = message.wrench.force, message.wrench.torque
         return [force.x, force.y, force.z, torque.x, torque.y, torque.z]
@@ -171,7 +171,9 @@ def _assert_same_messages(got: dict, want: dict, topic: str) -> None:
     assert sorted(got) == sorted(want), topic
     stamps = sorted(want)
     for stamp in stamps:
-        assert getattr(got[stamp], 'name', None) == getattr(want[stamp], 'name', None), topic
+        for names in ('name', 'cylinder_names', 'joint_names'):
+            assert list(getattr(got[stamp], names, [])) == list(getattr(want[stamp], names, [])), \
+                topic
         assert got[stamp].header.frame_id == want[stamp].header.frame_id, topic
     values = np.array([_fields(got[s]) for s in stamps])
     truth = np.array([_fields(want[s]) for s in stamps])
@@ -196,9 +198,11 @@ def test_offline_replay_of_the_live_bag_equals_every_recorded_output(recorded, t
         live = _bag_messages(output / 'bag', topic)
         assert len(live) == expected, topic
         _assert_same_messages(_bag_messages(tmp_path / 'offline' / 'bag', topic), live, topic)
-    # The soil's state (NaN angles too) is the same bytes.
-    assert _raw_messages(tmp_path / 'offline' / 'bag', SOIL_STATE) == \
-        _raw_messages(output / 'bag', SOIL_STATE)
+    # Our own messages (the soil state's NaN angles too) are the same bytes; the ratings once.
+    for topic in (SOIL_STATE, HYDRAULICS, RATINGS):
+        assert sorted(_raw_messages(tmp_path / 'offline' / 'bag', topic)) == \
+            sorted(_raw_messages(output / 'bag', topic)), topic
+    assert len(_raw_messages(output / 'bag', RATINGS)) == 1
 
 
 def _raw_messages(bag_path, topic) -> list:
@@ -220,7 +224,7 @@ def test_replayed_setpoints_into_fresh_nodes_reproduce_the_recorded_outputs(
     replayed = {}
     _collect(test_node, ('/excavator/joint_torques', '/excavator/cylinders'), JointState,
              replayed)
-    _collect(test_node, HYDRAULICS, Vector3Stamped, replayed)
+    _collect(test_node, (HYDRAULICS,), HydraulicState, replayed)
     soil = ('-p', f'machine.soil.preset:={SOIL_PRESET}')
     launch('excavator_dynamics', 'dynamics_node', *soil)
     launch('excavator_hydraulics', 'hydraulics_node', *soil)
@@ -244,7 +248,7 @@ def test_nodes_on_sim_time_follow_the_replayed_clock(recorded, launch, test_node
     first_ns, last_ns = min(setpoint_log_ns), max(setpoint_log_ns)
     outputs, diagnostics = {}, []
     _collect(test_node, ('/excavator/joint_torques',), JointState, outputs)
-    _collect(test_node, HYDRAULICS[-1:], Vector3Stamped, outputs)
+    _collect(test_node, (HYDRAULICS,), HydraulicState, outputs)
     test_node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 100)
     sim_time = ('-p', 'use_sim_time:=true')
     launch('excavator_dynamics', 'dynamics_node', *sim_time)

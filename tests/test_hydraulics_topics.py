@@ -2,21 +2,25 @@
 
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from excavator_description import load_machine
+from excavator_description import description_path, EXCAVATOR_20T_FILE, load_machine
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_hydraulics.core.hydraulics import evaluate, HydraulicModel, summarize
-from geometry_msgs.msg import Vector3Stamped
+from excavator_msgs.msg import HydraulicRatings, HydraulicState
 import numpy as np
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from topic_support import wait_for
 from trajectory_msgs.msg import JointTrajectory
 
-PREFIX = '/excavator/hydraulics/'
-PER_CYLINDER = ('cylinder_pressure_drop_pa', 'fed_chamber_pressure_pa',
-                'return_chamber_pressure_pa', 'valve_pressure_drop_pa', 'pressure_margin',
-                'return_pressure_margin', 'flow_demand_m3_s', 'valve_capacity_m3_s',
-                'flow_margin_m3_s', 'joint_power_w')
+STATE_TOPIC = '/excavator/hydraulic_state'
+RATINGS_TOPIC = '/excavator/hydraulic_ratings'
+# HydraulicState's arrays and the core state's field each equals (the same name if None).
+PER_CYLINDER = {'cylinder_pressure_drop_pa': None, 'fed_chamber_pressure_pa': None,
+                'return_chamber_pressure_pa': None, 'valve_pressure_drop_pa': None,
+                'fed_pressure_margin': 'pressure_margin', 'return_pressure_margin': None,
+                'flow_demand_m3_s': None, 'valve_capacity_m3_s': None,
+                'flow_margin_m3_s': None, 'cavitating': None, 'above_relief': None}
 CYLINDERS = ['boom_cylinder', 'arm_cylinder', 'bucket_cylinder']
 JOINTS = ['boom', 'arm', 'bucket']
 
@@ -25,29 +29,39 @@ def _ns(stamp) -> int:
     return Time.from_msg(stamp).nanoseconds
 
 
-def _vector(message) -> list:
-    return [message.vector.x, message.vector.y, message.vector.z]
-
-
 def _expected(machine, force_n, velocity_m_s, torque_n_m, rate_rad_s) -> dict:
-    """Return the offline core's numbers, one (3, N) array per topic, the topic's way."""
+    """Return the vectorized core's numbers by HydraulicState field: (rows, N) or (N,).
+
+    The engine power of a sample is the core's cycle summary of that sample alone.
+    """
     model = HydraulicModel.from_machine(machine)
     state = evaluate(model, force_n, velocity_m_s, torque_n_m, rate_rad_s)
-    expected = {name: getattr(state, name) for name in PER_CYLINDER}
-    per_sample = [summarize(model, evaluate(model, *(a[:, k] for a in (
-        force_n, velocity_m_s, torque_n_m, rate_rad_s)))) for k in range(force_n.shape[1])]
-    expected['power_w'] = np.array([state.total_joint_power_w, state.total_cylinder_power_w,
-                                    [s.engine_power_w for s in per_sample]])
-    expected['pump_flow_m3_s'] = np.array([
-        state.total_flow_m3_s, [s.pump_displacement_flow_m3_s for s in per_sample],
-        [s.rated_pump_flow_m3_s for s in per_sample]])
+    expected = {name: getattr(state, core or name) for name, core in PER_CYLINDER.items()}
+    expected['joint_power_w'] = state.joint_power_w
+    expected['total_joint_power_w'] = state.total_joint_power_w
+    expected['total_flow_demand_m3_s'] = state.total_flow_m3_s
+    expected['hydraulic_power_w'] = state.total_cylinder_power_w
+    expected['engine_power_w'] = np.array([summarize(model, evaluate(model, *(
+        a[:, k] for a in (force_n, velocity_m_s, torque_n_m, rate_rad_s)))).engine_power_w
+        for k in range(force_n.shape[1])])
     return expected
 
 
-def _assert_equal_to_core(received: dict, expected: dict, stamps_ns) -> None:
+def _assert_equal_to_core(received: list, expected: dict, stamps_ns, machine) -> None:
+    """Assert one message per stamp, named as the machine, every field equal to the core's."""
+    by_stamp = {_ns(m.header.stamp): m for m in received}
+    assert sorted(by_stamp) == sorted(stamps_ns) and len(received) == len(stamps_ns)
+    messages = [by_stamp[s] for s in stamps_ns]
+    for message in messages:
+        assert list(message.cylinder_names) == list(machine.cylinder_names)
+        assert list(message.joint_names) == list(machine.joint_names)
+        assert message.header.frame_id == ''
     for name, truth in expected.items():
-        by_stamp = {_ns(m.header.stamp): _vector(m) for m in received[name]}
-        got = np.array([by_stamp[s] for s in stamps_ns]).T
+        got = np.array([getattr(m, name) for m in messages]).T
+        assert got.shape == truth.shape, name
+        if truth.dtype == bool:
+            np.testing.assert_array_equal(got, truth, err_msg=name)
+            continue
         scale = max(float(np.abs(truth).max()), 1e-300)
         np.testing.assert_allclose(got, truth, rtol=1e-9, atol=1e-12 * scale, err_msg=name)
 
@@ -60,14 +74,13 @@ def _values(diagnostic_status) -> dict:
     return {kv.key: kv.value for kv in diagnostic_status.values}
 
 
-def _subscribe_outputs(test_node) -> dict:
-    received = {name: [] for name in PER_CYLINDER + ('power_w', 'pump_flow_m3_s')}
-    for name, store in received.items():
-        test_node.create_subscription(Vector3Stamped, PREFIX + name, store.append, 1000)
+def _subscribe_outputs(test_node) -> list:
+    received = []
+    test_node.create_subscription(HydraulicState, STATE_TOPIC, received.append, 1000)
     return received
 
 
-def _fed_hydraulics_node(launch, test_node):
+def _fed_hydraulics_node(launch, test_node, *ros_args):
     """Start hydraulics_node fed by this test's publishers, once every endpoint is discovered.
 
     Return the node, the torque and cylinder publishers, the outputs and the diagnostics.
@@ -77,11 +90,11 @@ def _fed_hydraulics_node(launch, test_node):
     received = _subscribe_outputs(test_node)
     torque_pub = test_node.create_publisher(JointState, '/excavator/joint_torques', 1000)
     cylinder_pub = test_node.create_publisher(JointState, '/excavator/cylinders', 1000)
-    node = launch('excavator_hydraulics', 'hydraulics_node', '-p', 'diagnostics_rate_hz:=5.0')
+    node = launch('excavator_hydraulics', 'hydraulics_node', '-p', 'diagnostics_rate_hz:=5.0',
+                  *ros_args)
     assert wait_for(lambda: torque_pub.get_subscription_count() >= 1
                     and cylinder_pub.get_subscription_count() >= 1
-                    and all(test_node.count_publishers(PREFIX + n) >= 1 for n in received),
-                    20.0), node.output()
+                    and test_node.count_publishers(STATE_TOPIC) >= 1, 20.0), node.output()
     return node, torque_pub, cylinder_pub, received, diagnostics
 
 
@@ -103,17 +116,14 @@ def test_outputs_equal_the_offline_core_at_every_setpoint_stamp(launch, test_nod
     dynamics = launch('excavator_dynamics', 'dynamics_node')
     assert wait_for(lambda: test_node.count_subscribers('/excavator/cylinders') >= 1
                     and test_node.count_publishers('/excavator/cylinders') >= 1
-                    and test_node.count_publishers(PREFIX + 'power_w') >= 1, 20.0), \
+                    and test_node.count_publishers(STATE_TOPIC) >= 1, 20.0), \
         hydraulics.output() + dynamics.output()
     launch('excavator_trajectory', 'trajectory_node', '-p', 'cycle_time_s:=2.0',
            '-p', 'wait_for_subscribers:=2', '-p', 'start_delay_s:=1.0')
     count = 201
-    assert wait_for(lambda: len(setpoints) >= count
-                    and all(len(v) >= count for v in received.values()), 30.0), \
-        (len(setpoints), {k: len(v) for k, v in received.items()}, hydraulics.output())
+    assert wait_for(lambda: len(setpoints) >= count and len(received) >= count, 30.0), \
+        (len(setpoints), len(received), hydraulics.output())
     stamps_ns = [_ns(m.header.stamp) for m in setpoints]
-    for name, messages in received.items():
-        assert sorted(_ns(m.header.stamp) for m in messages) == stamps_ns, name
 
     q, qd, qdd = (np.array([getattr(m.points[0], a) for m in setpoints]).T
                   for a in ('positions', 'velocities', 'accelerations'))
@@ -121,7 +131,7 @@ def test_outputs_equal_the_offline_core_at_every_setpoint_stamp(launch, test_nod
     cylinders = dynamics_result.cylinders
     _assert_equal_to_core(received, _expected(
         machine, cylinders.force_n, cylinders.velocity_m_s, dynamics_result.joint_torque_n_m, qd),
-        stamps_ns)
+        stamps_ns, machine)
 
     def reported_samples():
         boom = _statuses(diagnostics, 'boom_cylinder')
@@ -164,7 +174,7 @@ def test_malformed_inputs_are_counted_and_the_next_valid_pair_is_answered(launch
         return inputs and (int(inputs[-1]['rejected_cylinders_count']),
                            int(inputs[-1]['rejected_torques_count']))
     assert wait_for(lambda: rejections() == (2, 1), 10.0), (rejections(), node.output())
-    assert not any(received.values())
+    assert not received
     assert any(s.level == DiagnosticStatus.WARN for s in _statuses(diagnostics, 'inputs'))
 
     good_stamp = TimeMsg(sec=101, nanosec=5)
@@ -175,20 +185,44 @@ def test_malformed_inputs_are_counted_and_the_next_valid_pair_is_answered(launch
     torque_pub.publish(_joint_state(good_stamp, [JOINTS[i] for i in order],
                                     [rate_rad_s[i] for i in order],
                                     [torque_n_m[i] for i in order]))
-    assert wait_for(lambda: all(received.values()), 10.0), node.output()
-    assert all(len(v) == 1 and v[0].header.stamp == good_stamp for v in received.values())
+    assert wait_for(lambda: received, 10.0), node.output()
     arrays = [np.array(a, dtype=float).reshape(3, 1)
               for a in (force_n, velocity_m_s, torque_n_m, rate_rad_s)]
-    _assert_equal_to_core(received, _expected(machine, *arrays), [_ns(good_stamp)])
+    _assert_equal_to_core(received, _expected(machine, *arrays), [_ns(good_stamp)], machine)
     assert node.process.poll() is None
 
 
-def test_a_machine_beyond_the_topics_size_exits_2_with_one_line(launch):
-    """The 20 t machine's four cylinders do not fit the Vector3Stamped outputs: refused."""
-    node = launch('excavator_hydraulics', 'hydraulics_node', '-p',
-                  'machine_file:=excavator_20t.yaml')
-    assert node.wait(15.0) == 2
-    assert '4 cylinders on 3 joints' in node.output() and 'Traceback' not in node.output()
+def test_the_20t_machine_answers_with_its_four_cylinders_and_its_ratings_stay_latched(
+        launch, test_node):
+    """Two boom cylinders on one joint: arrays of 4 cylinders and 3 joints, as the core's."""
+    machine = load_machine(description_path(EXCAVATOR_20T_FILE))
+    node, torque_pub, cylinder_pub, received, _ = _fed_hydraulics_node(
+        launch, test_node, '-p', 'machine_file:=excavator_20t.yaml')
+    names = list(machine.cylinder_names)
+    assert len(names) == 4
+    force_n, velocity_m_s = [2.0e5, 1.9e5, -1.5e5, 5.0e4], [0.05, 0.05, -0.08, 0.02]
+    torque_n_m, rate_rad_s = [3.0e5, -8.0e4, 2.0e4], [0.1, -0.3, 0.2]
+    stamp = TimeMsg(sec=300, nanosec=7)
+    cylinder_pub.publish(_joint_state(stamp, names[::-1], velocity_m_s[::-1], force_n[::-1]))
+    torque_pub.publish(_joint_state(stamp, JOINTS, rate_rad_s, torque_n_m))
+    assert wait_for(lambda: received, 10.0), node.output()
+    arrays = [np.array(a, dtype=float).reshape(-1, 1)
+              for a in (force_n, velocity_m_s, torque_n_m, rate_rad_s)]
+    _assert_equal_to_core(received, _expected(machine, *arrays), [_ns(stamp)], machine)
+    assert len(received[0].fed_chamber_pressure_pa) == 4 and len(received[0].joint_power_w) == 3
+
+    # A subscriber that comes after the node published its ratings still gets them, once.
+    ratings = []
+    test_node.create_subscription(HydraulicRatings, RATINGS_TOPIC, ratings.append, QoSProfile(
+        depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    assert wait_for(lambda: ratings, 10.0), node.output()
+    (rating,) = ratings
+    assert list(rating.cylinder_names) == names
+    assert rating.rated_pump_flow_m3_s == machine.pump.rated_flow_m3_s
+    assert rating.available_engine_power_w == \
+        machine.engine.rated_power_w * machine.engine.pto_power_fraction
+    assert (rating.supply_pressure_pa, rating.relief_pressure_pa) == (
+        machine.hydraulics.supply_pressure_pa, machine.hydraulics.relief_pressure_pa)
 
 
 def test_bad_threshold_exits_non_zero_with_a_named_error(launch):
@@ -217,8 +251,8 @@ def test_an_overrun_that_cavitates_the_fed_chamber_is_an_error(launch, test_node
     # p_s - A_cap^2 N / (A_cap^3 + A_ann^3), N = p_s A_cap + 30 kN, 2.5 in bore, 1.5 in rod.
     np.testing.assert_allclose(float(values['min_fed_chamber_pressure_pa']), -4.4938e6,
                                rtol=1e-4)
-    assert wait_for(lambda: received['fed_chamber_pressure_pa'], 5.0)
-    np.testing.assert_allclose(received['fed_chamber_pressure_pa'][0].vector.x, -4.4938e6,
-                               rtol=1e-4)
+    assert wait_for(lambda: received, 5.0)
+    np.testing.assert_allclose(received[0].fed_chamber_pressure_pa[0], -4.4938e6, rtol=1e-4)
+    assert list(received[0].cavitating) == [True, False, False]
     arm = [s for s in _statuses(diagnostics, 'arm_cylinder') if s.level != DiagnosticStatus.STALE]
     assert arm and arm[0].level != DiagnosticStatus.ERROR

@@ -15,7 +15,8 @@ from rcl_interfaces.srv import SetParameters
 from robustness_support import values_of
 from sensor_msgs.msg import JointState
 from test_hydraulics_topics import (
-    _assert_equal_to_core, _expected, _joint_state, _ns, _subscribe_outputs, CYLINDERS, JOINTS)
+    _assert_equal_to_core, _expected, _joint_state, _ns, _subscribe_outputs, CYLINDERS, JOINTS,
+    STATE_TOPIC)
 from topic_support import wait_for
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -164,8 +165,7 @@ def test_hydraulics_keeps_its_last_good_machine_when_a_change_is_refused(launch,
     node = launch('excavator_hydraulics', 'hydraulics_node')
     assert wait_for(lambda: torque_pub.get_subscription_count() >= 1
                     and cylinder_pub.get_subscription_count() >= 1
-                    and all(test_node.count_publishers('/excavator/hydraulics/' + n) >= 1
-                            for n in received), 20.0), node.output()
+                    and test_node.count_publishers(STATE_TOPIC) >= 1, 20.0), node.output()
     force_n, velocity_m_s = [2.0e4, -1.5e4, 5.0e3], [0.05, -0.08, 0.02]
     torque_n_m, rate_rad_s = [1.2e4, -3.0e3, 800.0], [0.2, -0.4, 0.1]
     inputs = [np.array(a, dtype=float).reshape(3, 1)
@@ -175,10 +175,10 @@ def test_hydraulics_keeps_its_last_good_machine_when_a_change_is_refused(launch,
         stamp = TimeMsg(sec=stamp_sec)
         torque_pub.publish(_joint_state(stamp, JOINTS, rate_rad_s, torque_n_m))
         cylinder_pub.publish(_joint_state(stamp, CYLINDERS, velocity_m_s, force_n))
-        assert wait_for(lambda: all(any(m.header.stamp == stamp for m in v)
-                                    for v in received.values()), 5.0), node.output()
-        latest = {name: [m for m in v if m.header.stamp == stamp] for name, v in received.items()}
-        _assert_equal_to_core(latest, _expected(machine, *inputs), [_ns(stamp)])
+        assert wait_for(lambda: any(m.header.stamp == stamp for m in received), 5.0), \
+            node.output()
+        latest = [m for m in received if m.header.stamp == stamp]
+        _assert_equal_to_core(latest, _expected(machine, *inputs), [_ns(stamp)], machine)
 
     for name, value, named in (
             ('machine.cylinders.arm_cylinder.rod_diameter_m', 0.07,
@@ -194,6 +194,6 @@ def test_hydraulics_keeps_its_last_good_machine_when_a_change_is_refused(launch,
     assert _set(test_node, 'hydraulics_node', 'machine.hydraulics.supply_pressure_pa',
                 15.5e6).successful
     answered_as(2, load_machine(overrides={'hydraulics.supply_pressure_pa': 15.5e6}))
-    margins = {m.header.stamp.sec: m.vector.x for m in received['pressure_margin']}
+    margins = {m.header.stamp.sec: m.fed_pressure_margin[0] for m in received}
     assert abs(margins[2] - margins[1]) > 1e-3, 'the change must make a difference'
     assert node.poll() is None

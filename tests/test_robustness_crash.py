@@ -14,8 +14,9 @@ from excavator_bringup.bag_io import BagReader, BagWriter
 from excavator_description import load_machine
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_hydraulics.core.hydraulics import evaluate, HydraulicModel
+from excavator_msgs.msg import HydraulicState
 from excavator_trajectory.core.quintic import rest_to_rest
-from geometry_msgs.msg import Vector3Stamped, WrenchStamped
+from geometry_msgs.msg import WrenchStamped
 from mcap.reader import make_reader
 import numpy as np
 import pytest
@@ -26,8 +27,8 @@ from topic_support import wait_for
 from trajectory_msgs.msg import JointTrajectory
 
 SETPOINTS = '/excavator/joint_setpoints'
-PREFIX = '/excavator/hydraulics/'
-HYDRAULIC_TOPICS = ('cylinder_pressure_drop_pa', 'flow_demand_m3_s', 'joint_power_w')
+HYDRAULIC_STATE = '/excavator/hydraulic_state'
+HYDRAULIC_FIELDS = ('cylinder_pressure_drop_pa', 'flow_demand_m3_s', 'joint_power_w')
 CYCLE_TIME_S = 2.0
 RATE_HZ = 100.0
 VICTIMS = {'dynamics_node': 'excavator_dynamics', 'hydraulics_node': 'excavator_hydraulics'}
@@ -58,8 +59,7 @@ def test_killed_node_restarted_mid_cycle_resumes_with_outputs_equal_to_the_cores
     torques = _by_stamp(test_node, JointState, '/excavator/joint_torques')
     cylinders = _by_stamp(test_node, JointState, '/excavator/cylinders')
     soil = _by_stamp(test_node, WrenchStamped, '/excavator/soil_force')
-    hydraulics = {name: _by_stamp(test_node, Vector3Stamped, PREFIX + name)
-                  for name in HYDRAULIC_TOPICS}
+    hydraulics = _by_stamp(test_node, HydraulicState, HYDRAULIC_STATE)
     answers = []
     test_node.create_subscription(DiagnosticArray, '/diagnostics', lambda m: answers.extend(
         (time.monotonic(), int(v.value)) for st in m.status
@@ -68,11 +68,11 @@ def test_killed_node_restarted_mid_cycle_resumes_with_outputs_equal_to_the_cores
     nodes = {'hydraulics_node': launch('excavator_hydraulics', 'hydraulics_node'),
              'dynamics_node': launch('excavator_dynamics', 'dynamics_node')}
     assert wait_for(lambda: test_node.count_subscribers('/excavator/cylinders') >= 2
-                    and test_node.count_publishers(PREFIX + 'joint_power_w') >= 1, 20.0)
+                    and test_node.count_publishers(HYDRAULIC_STATE) >= 1, 20.0)
     trajectory = launch('excavator_trajectory', 'trajectory_node', '-p', 'mode:=repeat',
                         '-p', f'cycle_time_s:={CYCLE_TIME_S}', '-p', f'publish_rate_hz:={RATE_HZ}',
                         '-p', 'wait_for_subscribers:=2', '-p', 'start_delay_s:=0.5')
-    victim_outputs = torques if victim == 'dynamics_node' else hydraulics['joint_power_w']
+    victim_outputs = torques if victim == 'dynamics_node' else hydraulics
     # Kill in the cut: 0.8 s into the 2 s dig the bucket is deep in the soil.
     assert wait_for(lambda: len(victim_outputs) >= 0.8 * RATE_HZ, 30.0), nodes[victim].output()
     nodes[victim].send_signal(signal.SIGKILL)
@@ -173,9 +173,8 @@ def _assert_hydraulics_equal_the_core(machine, stamps, torques, cylinders, hydra
         for source, field in ((cylinders, 'effort'), (cylinders, 'velocity'),
                               (torques, 'effort'), (torques, 'velocity')))
     state = evaluate(model, force, velocity, torque, rate)
-    for name in HYDRAULIC_TOPICS:
-        got = np.array([[hydraulics[name][s].vector.x, hydraulics[name][s].vector.y,
-                         hydraulics[name][s].vector.z] for s in stamps]).T
+    for name in HYDRAULIC_FIELDS:
+        got = np.array([getattr(hydraulics[s], name) for s in stamps]).T
         truth = getattr(state, name)
         np.testing.assert_allclose(got, truth, rtol=1e-9,
                                    atol=1e-12 * float(np.abs(truth).max()), err_msg=name)

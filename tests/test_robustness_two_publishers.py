@@ -7,13 +7,13 @@ pairs nothing while a topic has more than one publisher, and resumes once it has
 
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import Vector3Stamped
+from excavator_msgs.msg import HydraulicState
 from sensor_msgs.msg import JointState
 
 from topic_support import wait_for
 
 TORQUES, CYLINDERS = '/excavator/joint_torques', '/excavator/cylinders'
-POWER = '/excavator/hydraulics/power_w'
+HYDRAULIC_STATE = '/excavator/hydraulic_state'
 
 
 def _state(stamp, names, velocity, effort) -> JointState:
@@ -38,15 +38,15 @@ def test_two_torque_publishers_pair_nothing_and_warn_then_one_publisher_pairs_ag
     test_node.create_subscription(
         DiagnosticArray, '/diagnostics',
         lambda m: inputs.extend(s for s in m.status if s.name == 'hydraulics_node: inputs'), 100)
-    power = []
-    test_node.create_subscription(Vector3Stamped, POWER, power.append, 100)
+    answers = []
+    test_node.create_subscription(HydraulicState, HYDRAULIC_STATE, answers.append, 100)
     torque_a = test_node.create_publisher(JointState, TORQUES, 100)
     torque_b = test_node.create_publisher(JointState, TORQUES, 100)
     cylinder_a = test_node.create_publisher(JointState, CYLINDERS, 100)
     node = launch('excavator_hydraulics', 'hydraulics_node', '-p', 'diagnostics_rate_hz:=5.0')
     assert wait_for(lambda: all(p.get_subscription_count() >= 1
                                 for p in (torque_a, torque_b, cylinder_a))
-                    and test_node.count_publishers(POWER) >= 1, 20.0), node.output()
+                    and test_node.count_publishers(HYDRAULIC_STATE) >= 1, 20.0), node.output()
 
     stamp = TimeMsg(sec=200, nanosec=0)
     torque_b.publish(_torques(stamp, scale=3.0))  # the other model's answer to the same stamp
@@ -60,7 +60,7 @@ def test_two_torque_publishers_pair_nothing_and_warn_then_one_publisher_pairs_ag
     warning = inputs[-1]
     assert warning.level == DiagnosticStatus.WARN
     assert f'2 publishers on {TORQUES}' in warning.message, warning.message
-    assert not power
+    assert not answers
 
     test_node.destroy_publisher(torque_b)
     assert wait_for(lambda: inputs and inputs[-1].level == DiagnosticStatus.OK, 10.0), \
@@ -68,6 +68,6 @@ def test_two_torque_publishers_pair_nothing_and_warn_then_one_publisher_pairs_ag
     again = TimeMsg(sec=201, nanosec=0)
     cylinder_a.publish(_cylinders(again))
     torque_a.publish(_torques(again))
-    assert wait_for(lambda: power, 10.0), node.output()
-    assert [m.header.stamp for m in power] == [again]
+    assert wait_for(lambda: answers, 10.0), node.output()
+    assert [m.header.stamp for m in answers] == [again]
     assert node.poll() is None and 'Traceback' not in node.output()

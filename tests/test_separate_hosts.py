@@ -17,7 +17,8 @@ from excavator_bringup import processes
 from excavator_description import load_machine
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_hydraulics.core.hydraulics import evaluate, HydraulicModel
-from geometry_msgs.msg import Vector3Stamped, WrenchStamped
+from excavator_msgs.msg import HydraulicState
+from geometry_msgs.msg import WrenchStamped
 import numpy as np
 import pytest
 import rclpy
@@ -30,9 +31,14 @@ from trajectory_msgs.msg import JointTrajectory
 
 SUBNET = '10.213.7'
 HOSTS = ('trajectory', 'dynamics', 'hydraulics')
-PREFIX = '/excavator/hydraulics/'
-HYDRAULIC_TOPICS = ('cylinder_pressure_drop_pa', 'valve_pressure_drop_pa', 'pressure_margin',
-                    'flow_demand_m3_s', 'joint_power_w', 'power_w')
+HYDRAULIC_STATE = '/excavator/hydraulic_state'
+# HydraulicState's fields checked, each with the core state's field it equals.
+HYDRAULIC_FIELDS = {'cylinder_pressure_drop_pa': 'cylinder_pressure_drop_pa',
+                    'valve_pressure_drop_pa': 'valve_pressure_drop_pa',
+                    'fed_pressure_margin': 'pressure_margin',
+                    'flow_demand_m3_s': 'flow_demand_m3_s', 'joint_power_w': 'joint_power_w',
+                    'total_joint_power_w': 'total_joint_power_w',
+                    'hydraulic_power_w': 'total_cylinder_power_w'}
 CYCLE_TIME_S = 2.0
 COUNT = int(CYCLE_TIME_S * 100) + 1
 
@@ -40,8 +46,7 @@ COUNT = int(CYCLE_TIME_S * 100) + 1
 def _topics():
     topics = {'/excavator/joint_setpoints': JointTrajectory,
               '/excavator/joint_torques': JointState, '/excavator/cylinders': JointState,
-              '/excavator/soil_force': WrenchStamped}
-    topics.update({PREFIX + name: Vector3Stamped for name in HYDRAULIC_TOPICS})
+              '/excavator/soil_force': WrenchStamped, HYDRAULIC_STATE: HydraulicState}
     return topics
 
 
@@ -190,12 +195,10 @@ def test_nodes_in_separate_network_namespaces_equal_the_offline_cores(tmp_path):
                                    getattr(dynamics.cylinders, field), rtol=1e-12, atol=1e-9)
     state = evaluate(HydraulicModel.from_machine(machine), dynamics.cylinders.force_n,
                      dynamics.cylinders.velocity_m_s, dynamics.joint_torque_n_m, qd)
-    truth = {name: getattr(state, name) for name in HYDRAULIC_TOPICS[:-1]}
-    truth['power_w'] = np.array([state.total_joint_power_w, state.total_cylinder_power_w])
-    for name, expected in truth.items():
-        vectors = received[PREFIX + name]
-        got = np.array([[vectors[s].vector.x, vectors[s].vector.y, vectors[s].vector.z]
-                        for s in stamps]).T[:len(expected)]
+    hydraulics = received[HYDRAULIC_STATE]
+    for name, core in HYDRAULIC_FIELDS.items():
+        expected = getattr(state, core)
+        got = np.array([getattr(hydraulics[s], name) for s in stamps]).T
         np.testing.assert_allclose(got, expected, rtol=1e-9,
                                    atol=1e-12 * float(np.abs(expected).max()), err_msg=name)
     # Setpoints reach the dynamics host and its outputs the hydraulics host over the links.

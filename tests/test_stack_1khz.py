@@ -2,7 +2,7 @@
 
 from collections import Counter
 
-from geometry_msgs.msg import Vector3Stamped
+from excavator_msgs.msg import HydraulicState
 from rclpy.qos import QoSProfile
 from rclpy.time import Time
 from topic_support import wait_for
@@ -10,11 +10,8 @@ from trajectory_msgs.msg import JointTrajectory
 
 RATE_HZ = 1000.0
 CYCLE_TIME_S = 2.0
-# The first and the last topic hydraulics_node publishes for each answered pair: if both carry
-# every stamp, every pair was answered. Listening to all twelve would have this Python test node
-# take 10,000 messages a second and fall behind the publishers' one-second history itself.
-HYDRAULICS = ['/excavator/hydraulics/cylinder_pressure_drop_pa',
-              '/excavator/hydraulics/pump_flow_m3_s']
+# All that hydraulics_node publishes per answered pair: one message.
+HYDRAULICS = ['/excavator/hydraulic_state']
 # Deep enough to hold a whole cycle, so that a slow test executor cannot lose a message.
 DEPTH = 5000
 
@@ -27,7 +24,7 @@ def test_no_setpoint_is_lost_at_1_khz_through_all_three_nodes(launch, test_node)
     test_node.create_subscription(JointTrajectory, '/excavator/joint_setpoints',
                                   counter(setpoints), QoSProfile(depth=DEPTH))
     for topic, box in outputs.items():
-        test_node.create_subscription(Vector3Stamped, topic, counter(box),
+        test_node.create_subscription(HydraulicState, topic, counter(box),
                                       QoSProfile(depth=DEPTH))
     dynamics = launch('excavator_dynamics', 'dynamics_node')
     hydraulics = launch('excavator_hydraulics', 'hydraulics_node')

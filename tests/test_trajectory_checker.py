@@ -16,7 +16,7 @@ from excavator_checker.core.request import joint_path
 from excavator_dynamics.core.setpoints import SetpointLimits
 from excavator_hydraulics.core import sizing
 from excavator_hydraulics.core.hydraulics import HydraulicModel
-from excavator_hydraulics.core.totals import sample_totals
+from excavator_hydraulics.core.outputs import sample_totals
 from excavator_trajectory.core.quintic import DigCycle, Mode
 import numpy as np
 import pytest
@@ -101,9 +101,10 @@ def test_the_checkers_samples_are_the_offline_cores_figures(checker):
                  'valve_capacity_m3_s'):
         np.testing.assert_allclose(getattr(ours.state, name), getattr(offline.hydraulics, name),
                                    rtol=1e-9, atol=1e-9)
-    power_w = sample_totals(MODEL, offline.hydraulics)['power_w']
-    np.testing.assert_allclose(sample_totals(MODEL, ours.state)['power_w'], power_w, rtol=1e-9,
-                               atol=1e-9 * np.abs(power_w).max())
+    theirs, mine = (sample_totals(MODEL, state) for state in (offline.hydraulics, ours.state))
+    for name in ('total_joint_power_w', 'hydraulic_power_w', 'engine_power_w'):
+        np.testing.assert_allclose(mine[name], theirs[name], rtol=1e-9,
+                                   atol=1e-9 * np.abs(theirs[name]).max(), err_msg=name)
 
 
 def test_the_planned_dig_is_refused_where_the_offline_cores_find_its_violations(answer):

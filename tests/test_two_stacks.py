@@ -9,7 +9,8 @@ the command line overrides the nodes' default (/excavator).
 from excavator_description import load_machine
 from excavator_description.urdf import machine_urdf
 from excavator_dynamics.core.pipeline import DynamicsChain
-from geometry_msgs.msg import Vector3Stamped, WrenchStamped
+from excavator_msgs.msg import HydraulicState
+from geometry_msgs.msg import WrenchStamped
 import numpy as np
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.time import Time
@@ -22,7 +23,7 @@ from trajectory_msgs.msg import JointTrajectory
 STACKS = (('/exc1', 'sandy_loam', 1.0), ('/exc2', 'clay', 1.5))
 TOPICS = {'joint_setpoints': JointTrajectory, 'joint_torques': JointState,
           'joint_states': JointState, 'soil_force': WrenchStamped,
-          'hydraulics/power_w': Vector3Stamped}
+          'hydraulic_state': HydraulicState}
 
 
 def _listen(test_node, namespace):

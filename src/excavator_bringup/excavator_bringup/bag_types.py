@@ -39,6 +39,12 @@ def message_class(type_name: str):
     return TYPESTORE.types[type_name]
 
 
+def deserialize(data: bytes, type_name: str):
+    """Return rosbags' message decoded from the CDR ``data`` of ``type_name``, ours too."""
+    definition(type_name)
+    return TYPESTORE.deserialize_cdr(data, type_name)
+
+
 def _register_installed(type_name: str) -> None:
     """Register ``type_name`` and the types it uses from installed .msg files, where missing."""
     pending = [type_name]

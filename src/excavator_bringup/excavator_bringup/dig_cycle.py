@@ -39,8 +39,8 @@ from excavator_description.params_file import node_parameters
 from excavator_dynamics.core.setpoints import SetpointLimits
 from excavator_ros_common.node_main import StopFlag
 from excavator_ros_common.topics import (
-    CYLINDER_TOPIC, DEFAULT_NAMESPACE, HYDRAULICS_PER_CYLINDER, HYDRAULICS_PREFIX,
-    HYDRAULICS_TOTALS, JOINT_STATES_TOPIC, qualified, SETPOINT_TOPIC, SOIL_TOPIC, TORQUE_TOPIC)
+    CYLINDER_TOPIC, DEFAULT_NAMESPACE, HYDRAULIC_STATE_TOPIC, JOINT_STATES_TOPIC, qualified,
+    SETPOINT_TOPIC, SOIL_TOPIC, TORQUE_TOPIC)
 from excavator_trajectory.core.quintic import (
     DigCycle, Mode, REFERENCE_CYCLE_TIME_S, REFERENCE_DIG_GOAL_RAD, REFERENCE_DIG_START_RAD,
     REFERENCE_RATE_HZ)
@@ -48,10 +48,9 @@ import rclpy
 from rclpy.signals import SignalHandlerOptions
 
 PUBLISHED_PATTERN = re.compile(DONE_TEXT + r': (\d+) setpoints published')
-# One message on each of these per setpoint (the hydraulics outputs last).
+# One message on each of these per setpoint (the hydraulics output last).
 RECORDED_TOPICS = (SETPOINT_TOPIC, TORQUE_TOPIC, JOINT_STATES_TOPIC, SOIL_TOPIC, CYLINDER_TOPIC,
-                   *(HYDRAULICS_PREFIX + name
-                     for name in HYDRAULICS_PER_CYLINDER + HYDRAULICS_TOTALS))
+                   HYDRAULIC_STATE_TOPIC)
 RECORDING_TIMEOUT_S = 10.0
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 # Domains 0-101 keep every DDS port below Linux's ephemeral range; 0 is everyone's default.

@@ -12,9 +12,8 @@ from excavator_bringup.bag_setpoints import Setpoints
 from excavator_description.model import Machine
 from excavator_dynamics.core.cylinders import publishable
 from excavator_dynamics.core.pipeline import DynamicsChain, DynamicsResult
-from excavator_hydraulics.core.hydraulics import evaluate, HydraulicModel
-from excavator_hydraulics.core.totals import output_vectors
-from excavator_ros_common.topics import HYDRAULICS_PER_CYLINDER
+from excavator_hydraulics.core.hydraulics import HydraulicModel
+from excavator_hydraulics.core.outputs import figures
 import numpy as np
 
 
@@ -24,8 +23,8 @@ class Replay:
 
     ``dynamics`` has one sample per setpoint; torques and soil force are published where
     ``answered`` (finite results), cylinders where ``cylinders_published`` (also no singular
-    linkage), hydraulics outputs where ``hydraulics_answered``; ``vectors`` holds each
-    hydraulics topic's x, y, z (3, M) there.
+    linkage), HydraulicState where ``hydraulics_answered``; ``hydraulics`` holds its figures
+    there (the core's ``figures``: (cylinders or joints, M) or (M,)).
     """
 
     setpoints: Setpoints
@@ -33,7 +32,7 @@ class Replay:
     answered: np.ndarray
     cylinders_published: np.ndarray
     hydraulics_answered: np.ndarray
-    vectors: dict
+    hydraulics: dict
 
 
 def _concatenate(results) -> DynamicsResult:
@@ -46,13 +45,6 @@ def _concatenate(results) -> DynamicsResult:
     return DynamicsResult(np.concatenate([r.joint_torque_n_m for r in results], axis=1),
                           joined([r.soil for r in results]),
                           joined([r.cylinders for r in results]))
-
-
-def hydraulics_vectors(model: HydraulicModel, force_n, velocity_m_s, torque_n_m,
-                       rate_rad_s) -> dict:
-    """Each hydraulics_node topic's x, y, z (3, N) for N samples, as the node computes one."""
-    return output_vectors(model, evaluate(model, force_n, velocity_m_s, torque_n_m, rate_rad_s),
-                          HYDRAULICS_PER_CYLINDER)
 
 
 def _finite(*arrays) -> np.ndarray:
@@ -92,11 +84,10 @@ def replay(machine: Machine, setpoints: Setpoints) -> Replay:
         published = answered & publishable(cylinders)
         inputs = (cylinders.force_n, cylinders.velocity_m_s, dynamics.joint_torque_n_m,
                   setpoints.velocity_rad_s)
-        vectors = hydraulics_vectors(HydraulicModel.from_machine(machine),
-                                     *(a[:, published] for a in inputs))
-    finite = _finite(*vectors.values())
-    hydraulics = np.flatnonzero(published)[finite]
+        hydraulics = figures(HydraulicModel.from_machine(machine),
+                             *(a[:, published] for a in inputs))
+    finite = _finite(*hydraulics.values())
     answered_hydraulics = np.zeros_like(published)
-    answered_hydraulics[hydraulics] = True
-    vectors = {name: values[:, finite] for name, values in vectors.items()}
-    return Replay(setpoints, dynamics, answered, published, answered_hydraulics, vectors)
+    answered_hydraulics[np.flatnonzero(published)[finite]] = True
+    hydraulics = {name: values[..., finite] for name, values in hydraulics.items()}
+    return Replay(setpoints, dynamics, answered, published, answered_hydraulics, hydraulics)

@@ -6,21 +6,25 @@ at its setpoint's receive time, in the order the nodes publish.
 
 from excavator_bringup.bag_io import BagWriter
 from excavator_bringup.bag_setpoints import SETPOINT_TYPE
+from excavator_bringup.bag_types import TYPESTORE
 from excavator_bringup.cdr import example, layout
 from excavator_bringup.replay import Replay
 from excavator_description.model import Machine
 from excavator_description.urdf import payload_frame, plane_to_base
 from excavator_dynamics.core.soil import soil_state_values
+from excavator_hydraulics.core.hydraulics import HydraulicModel
+from excavator_hydraulics.core.outputs import ratings
 from excavator_ros_common.topics import (
-    BASE_FRAME, CYLINDER_TOPIC, DEFAULT_NAMESPACE, HYDRAULICS_PER_CYLINDER, HYDRAULICS_PREFIX,
-    HYDRAULICS_TOTALS, JOINT_STATES_TOPIC, qualified, SETPOINT_TOPIC, SOIL_STATE_TOPIC,
+    BASE_FRAME, CYLINDER_TOPIC, DEFAULT_NAMESPACE, HYDRAULIC_RATINGS_TOPIC,
+    HYDRAULIC_STATE_TOPIC, JOINT_STATES_TOPIC, qualified, SETPOINT_TOPIC, SOIL_STATE_TOPIC,
     SOIL_TOPIC, TORQUE_TOPIC)
 import numpy as np
 from tqdm import tqdm
 
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 WRENCH = 'geometry_msgs/msg/WrenchStamped'
-VECTOR = 'geometry_msgs/msg/Vector3Stamped'
+HYDRAULIC_STATE = 'excavator_msgs/msg/HydraulicState'
+HYDRAULIC_RATINGS = 'excavator_msgs/msg/HydraulicRatings'
 HEADER = 'std_msgs/msg/Header'
 SOIL_STATE = 'excavator_msgs/msg/SoilState'
 
@@ -35,6 +39,23 @@ def joint_state_layout(names):
 def stamped_layout(type_name: str, frame_id: str = ''):
     """Return the layout of a fixed-size stamped message (WrenchStamped, SoilState...)."""
     return layout(type_name, example(type_name, header=example(HEADER, frame_id=frame_id)))
+
+
+def hydraulic_state_layout(machine: Machine, figures: dict):
+    """excavator_msgs/HydraulicState of ``machine``'s names, arrays shaped as ``figures``'."""
+    sizes = {name: np.zeros(len(values), values.dtype) for name, values in figures.items()
+             if values.ndim > 1}
+    return layout(HYDRAULIC_STATE, example(
+        HYDRAULIC_STATE, header=example(HEADER), cylinder_names=list(machine.cylinder_names),
+        joint_names=list(machine.joint_names), **sizes))
+
+
+def _hydraulic_ratings(machine: Machine) -> tuple[bytes, int]:
+    """Return the one HydraulicRatings message hydraulics_node publishes for ``machine``."""
+    message = example(HYDRAULIC_RATINGS, cylinder_names=list(machine.cylinder_names),
+                      **ratings(HydraulicModel.from_machine(machine)))
+    data = bytes(TYPESTORE.serialize_cdr(message, HYDRAULIC_RATINGS))
+    return data, len(data)
 
 
 def _rows(shape, setpoints, where, **values) -> tuple[bytes, int]:
@@ -74,11 +95,13 @@ def serialized_outputs(machine: Machine, result: Replay, namespace=DEFAULT_NAMES
             list(machine.cylinder_names), setpoints, published, cylinders.length_m,
             cylinders.velocity_m_s, cylinders.force_n)),
     }
-    vector, hydraulics = stamped_layout(VECTOR), result.hydraulics_answered
-    for name in HYDRAULICS_PER_CYLINDER + HYDRAULICS_TOTALS:
-        x, y, z = result.vectors[name]
-        outputs[HYDRAULICS_PREFIX + name] = (VECTOR, hydraulics, *_rows(
-            vector, setpoints, hydraulics, **{'vector.x': x, 'vector.y': y, 'vector.z': z}))
+    # Published once, before any setpoint: logged with the first.
+    first = np.arange(setpoints.log_ns.size) == 0
+    outputs[HYDRAULIC_RATINGS_TOPIC] = (HYDRAULIC_RATINGS, first, *_hydraulic_ratings(machine))
+    hydraulics = result.hydraulics_answered
+    outputs[HYDRAULIC_STATE_TOPIC] = (HYDRAULIC_STATE, hydraulics, *_rows(
+        hydraulic_state_layout(machine, result.hydraulics), setpoints, hydraulics,
+        **{name: values.T for name, values in result.hydraulics.items()}))
     return {qualified(topic, namespace): (type_name, data, size, np.flatnonzero(where))
             for topic, (type_name, where, data, size) in outputs.items()}
 

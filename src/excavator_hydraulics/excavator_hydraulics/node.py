@@ -1,30 +1,32 @@
-"""hydraulics_node: joint torques and cylinder states in; pressure, flow and power figures out.
+"""hydraulics_node: joint torques and cylinder states in; one HydraulicState per setpoint out.
 
 Torques and cylinders of one setpoint are paired by exact stamp (never while an input topic has
-two publishers) and go through the core's ``evaluate``; every output carries that stamp. Bad or
+two publishers) and go through the core's ``sample_figures``; the HydraulicState carries that
+stamp. HydraulicRatings go out transient local at start and when the machine changes. Bad or
 overflowing inputs are refused and counted; /diagnostics reports the core's window policy.
 """
 
+from array import array
 from collections import deque
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from excavator_description.input_checks import (
     check_finite_results, InputRejected, ordered_arrays, stamp_nanoseconds)
-from excavator_hydraulics.core.diagnostics import (
-    input_report, stale_reports, Thresholds, window_reports)
-from excavator_hydraulics.core.hydraulics import evaluate, HydraulicModel, summarize
-from excavator_hydraulics.core.totals import output_vectors
+from excavator_hydraulics.core.diagnostics import input_report, margin_reports, Thresholds
+from excavator_hydraulics.core.hydraulics import HydraulicModel
+from excavator_hydraulics.core.outputs import ratings, sample_figures
 from excavator_hydraulics.pairing import StampPairs
+from excavator_msgs.msg import HydraulicRatings, HydraulicState
 from excavator_ros_common.diagnostics import status
 from excavator_ros_common.node_main import run_node
 from excavator_ros_common.parameters import (
     declare_read_only, float_range, MachineDescriptionRejected, MachineParameters)
 from excavator_ros_common.topics import (
-    CYLINDER_TOPIC, DIAGNOSTICS_TOPIC, HYDRAULICS_PER_CYLINDER, HYDRAULICS_PREFIX,
-    HYDRAULICS_TOTALS, NAMESPACE, STREAM_DEPTH, TORQUE_TOPIC)
-from geometry_msgs.msg import Vector3Stamped
+    CYLINDER_TOPIC, DIAGNOSTICS_TOPIC, HYDRAULIC_RATINGS_TOPIC, HYDRAULIC_STATE_TOPIC,
+    NAMESPACE, STREAM_DEPTH, TORQUE_TOPIC)
 import numpy as np
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import JointState
 
 # Unpaired stamps kept per side: as deep as the topics' history, since a burst can deliver a
@@ -32,14 +34,13 @@ from sensor_msgs.msg import JointState
 PENDING_STAMPS = STREAM_DEPTH
 MAX_WINDOW_SAMPLES = 100_000
 LOG_THROTTLE_S = 1.0
-VECTOR_SIZE = 3  # a Vector3Stamped's x, y, z: one per cylinder (or joint) of the machine
 
 
-def _vector(stamp, values) -> Vector3Stamped:
-    message = Vector3Stamped()
-    message.header.stamp = stamp
-    message.vector.x, message.vector.y, message.vector.z = (float(v) for v in values)
-    return message
+def _field(values):
+    """Return a core figure as its message field takes it: float64[], bool[] or float64."""
+    if isinstance(values, float):
+        return values
+    return values.tolist() if values.dtype == bool else array('d', values)
 
 
 def _status(name, report) -> DiagnosticStatus:
@@ -52,12 +53,10 @@ class HydraulicsNode(Node):
 
     def __init__(self):
         super().__init__('hydraulics_node', namespace=NAMESPACE)
-        machine = MachineParameters(self, on_change=self._use_machine).machine
-        if len(machine.cylinders) != VECTOR_SIZE or len(machine.joints) != VECTOR_SIZE:
-            raise MachineDescriptionRejected(
-                f'{len(machine.cylinders)} cylinders on {len(machine.joints)} joints: the '
-                f'Vector3Stamped hydraulics topics carry {VECTOR_SIZE} (offline tools any)')
-        self._use_machine(machine)
+        self._ratings_pub = self.create_publisher(
+            HydraulicRatings, HYDRAULIC_RATINGS_TOPIC,
+            QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self._use_machine(MachineParameters(self, on_change=self._use_machine).machine)
         rate_hz = declare_read_only(self, 'diagnostics_rate_hz', 1.0,
                                     '/diagnostics report rate [Hz]',
                                     floating_point_range=float_range(0.1, 10.0))
@@ -65,9 +64,8 @@ class HydraulicsNode(Node):
             name: declare_read_only(self, name, default, description,
                                     floating_point_range=float_range(0.0, 1.0))
             for name, default, description in Thresholds.described()})
-        self._outputs = {name: self.create_publisher(Vector3Stamped, HYDRAULICS_PREFIX + name,
-                                                     STREAM_DEPTH)
-                         for name in HYDRAULICS_PER_CYLINDER + HYDRAULICS_TOTALS}
+        self._state_pub = self.create_publisher(HydraulicState, HYDRAULIC_STATE_TOPIC,
+                                                STREAM_DEPTH)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         self._pairs = StampPairs(PENDING_STAMPS)
         self._window = deque(maxlen=MAX_WINDOW_SAMPLES)
@@ -75,76 +73,67 @@ class HydraulicsNode(Node):
                         'rejected_results': 0}
         self._reported = dict(self._counts)
         self._last_rejection = ''
-        self._inputs = (
-            self.create_subscription(JointState, TORQUE_TOPIC, self._on_torques, STREAM_DEPTH),
-            self.create_subscription(JointState, CYLINDER_TOPIC, self._on_cylinders,
-                                     STREAM_DEPTH))
+        self._inputs = tuple(self.create_subscription(
+            JointState, topic, lambda message, side=side: self._take(side, message),
+            STREAM_DEPTH) for side, topic in (('torques', TORQUE_TOPIC),
+                                              ('cylinders', CYLINDER_TOPIC)))
         self.create_timer(1.0 / rate_hz, self._publish_diagnostics)
         self.get_logger().info(f'answering {TORQUE_TOPIC} + {CYLINDER_TOPIC} (paired by stamp) '
-                               f'on {HYDRAULICS_PREFIX}*')
+                               f'on {HYDRAULIC_STATE_TOPIC}')
 
     def _use_machine(self, machine) -> None:
         self._model = HydraulicModel.from_machine(machine)
         self._joint_names = list(machine.joint_names)
         self._cylinder_names = list(machine.cylinder_names)
+        self._names = {'torques': self._joint_names, 'cylinders': self._cylinder_names}
+        self._ratings_pub.publish(HydraulicRatings(cylinder_names=self._cylinder_names,
+                                                   **ratings(self._model)))
 
-    def _on_torques(self, message: JointState) -> None:
-        self._take('torques', message, self._joint_names)
-
-    def _on_cylinders(self, message: JointState) -> None:
-        self._take('cylinders', message, self._cylinder_names)
-
-    def _take(self, side, message, expected_names) -> None:
+    def _take(self, side, message: JointState) -> None:
         try:
-            checked = ordered_arrays(message.name, expected_names, {
+            checked = ordered_arrays(message.name, self._names[side], {
                 'velocity': message.velocity, 'effort': message.effort})
             stamp_ns = stamp_nanoseconds(message.header.stamp)
         except InputRejected as error:
-            self._counts[f'rejected_{side}'] += 1
-            self._last_rejection = f'{side}: {error}'
-            self.get_logger().error(f'{side} message refused: {error}',
-                                    throttle_duration_sec=LOG_THROTTLE_S)
+            self._refuse(side, f'{side} message', error)
             return
         publishers = max(subscription.get_publisher_count() for subscription in self._inputs)
         pair = self._pairs.add(side, stamp_ns, checked, publishers)
         if pair is not None:
             self._answer(message.header.stamp, *pair)
 
+    def _refuse(self, side, what, error) -> None:
+        self._counts[f'rejected_{side}'] += 1
+        self._last_rejection = f'{side}: {error}'
+        self.get_logger().error(f'{what} refused: {error}', throttle_duration_sec=LOG_THROTTLE_S)
+
     def _answer(self, stamp, torques, cylinders) -> None:
-        sample = np.stack([cylinders['effort'], cylinders['velocity'], torques['effort'],
-                           torques['velocity']])
+        sample = (cylinders['effort'], cylinders['velocity'], torques['effort'],
+                  torques['velocity'])
         with np.errstate(over='ignore', invalid='ignore'):  # an overflow is refused below
-            state = evaluate(self._model, *sample)
-            vectors = output_vectors(self._model, state, HYDRAULICS_PER_CYLINDER)
+            figures = sample_figures(self._model, *sample)
         try:
-            check_finite_results(vectors)
+            check_finite_results(figures)
         except InputRejected as error:
-            self._counts['rejected_results'] += 1
-            self._last_rejection = f'result: {error}'
-            self.get_logger().error(f'paired sample refused: {error}',
-                                    throttle_duration_sec=LOG_THROTTLE_S)
+            self._refuse('results', 'paired sample', error)
             return
-        for name in HYDRAULICS_PER_CYLINDER + HYDRAULICS_TOTALS:
-            self._outputs[name].publish(_vector(stamp, vectors[name][:, 0]))
+        message = HydraulicState(cylinder_names=self._cylinder_names,
+                                 joint_names=self._joint_names,
+                                 **{name: _field(values) for name, values in figures.items()})
+        message.header.stamp = stamp
+        self._state_pub.publish(message)
         self._window.append(sample)
         self._counts['answered'] += 1
 
     def _publish_diagnostics(self) -> None:
-        statuses = self._margin_statuses() + [self._input_status()]
+        reports = margin_reports(self._model, self._window, self._thresholds)
+        statuses = [_status(name, report) for name, report in
+                    zip(self._cylinder_names + ['supply and engine'], reports)]
+        diagnostics = DiagnosticArray(status=statuses + [self._input_status()])
         self._window.clear()
         self._reported = dict(self._counts)
-        array = DiagnosticArray(status=statuses)
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diagnostics_pub.publish(array)
-
-    def _margin_statuses(self) -> list:
-        names = self._cylinder_names + ['supply and engine']
-        if self._window:
-            state = evaluate(self._model, *np.stack(self._window, axis=2))
-            reports = window_reports(state, summarize(self._model, state), self._thresholds)
-        else:
-            reports = stale_reports(len(names))
-        return [_status(name, report) for name, report in zip(names, reports)]
+        diagnostics.header.stamp = self.get_clock().now().to_msg()
+        self._diagnostics_pub.publish(diagnostics)
 
     def _input_status(self) -> DiagnosticStatus:
         counts, reported = self._counts, self._reported
@@ -152,10 +141,7 @@ class HydraulicsNode(Node):
         publishers = {s.topic_name: s.get_publisher_count() for s in self._inputs}
         torques, cylinders = (publishers[s.topic_name] for s in self._inputs)
         values = {'torque_publisher_count': torques, 'cylinder_publisher_count': cylinders,
-                  'ambiguous_dropped_count': self._pairs.ambiguous_count,
-                  'unpaired_dropped_count': self._pairs.dropped_count,
-                  'pending_torques_count': self._pairs.pending_count('torques'),
-                  'pending_cylinders_count': self._pairs.pending_count('cylinders')}
+                  **self._pairs.counts()}
         values.update({f'{name}_count': count for name, count in counts.items()})
         return _status('inputs', input_report(rejected, self._last_rejection, publishers, values))
 

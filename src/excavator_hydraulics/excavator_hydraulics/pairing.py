@@ -51,3 +51,9 @@ class StampPairs:
 
     def pending_count(self, side: str) -> int:
         return len(self._pending[side])
+
+    def counts(self) -> dict:
+        """Return the messages dropped (ambiguous, unpaired) and pending per side, by name."""
+        return {'ambiguous_dropped_count': self.ambiguous_count,
+                'unpaired_dropped_count': self.dropped_count,
+                **{f'pending_{side}_count': self.pending_count(side) for side in self.SIDES}}

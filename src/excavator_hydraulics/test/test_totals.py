@@ -1,14 +1,15 @@
-"""Per-sample totals and the WARN/ERROR policy, against hand-computed flows and margins."""
+"""Per-sample figures and totals and the WARN/ERROR policy, against hand computations."""
 
 from dataclasses import replace
 import math
 
 from excavator_description import load_machine
 from excavator_hydraulics.core.diagnostics import (
-    cylinder_reports, ERROR, OK, supply_report, Thresholds, WARN)
+    cylinder_reports, ERROR, margin_reports, OK, supply_report, Thresholds, WARN,
+    window_reports)
 from excavator_hydraulics.core.hydraulics import (
     evaluate, evaluate_cycle, HydraulicModel, summarize)
-from excavator_hydraulics.core.totals import sample_totals
+from excavator_hydraulics.core.outputs import figures, ratings, sample_figures
 import numpy as np
 import pytest
 from synthetic import quintic_cycle
@@ -19,30 +20,57 @@ MODEL = replace(HydraulicModel.from_machine(MACHINE), tank_pressure_pa=0.0)
 
 def test_extending_cylinders_total_their_cap_flows_through_pump_and_engine():
     speeds = np.array([0.10, 0.05, 0.20])
-    state = evaluate(MODEL, np.full(3, 1e3), speeds, np.zeros(3), np.zeros(3))
-    totals = sample_totals(MODEL, state)
+    force = np.array([1e3, 2e3, -5e2])
+    torque, rate = np.array([3e3, -1e3, 4e2]), np.array([0.1, 0.2, -0.3])
+    sample = sample_figures(MODEL, force, speeds, torque, rate)
     bores = np.array([c.bore_m for c in MACHINE.cylinders])
     flow = float(np.sum(math.pi / 4 * bores ** 2 * speeds))
     pump = MACHINE.pump
     engine = MACHINE.hydraulics.supply_pressure_pa * flow / (
         pump.overall_efficiency * pump.drive_efficiency)
-    np.testing.assert_allclose(totals['pump_flow_m3_s'][:, 0],
-                               [flow, flow / pump.volumetric_efficiency, pump.rated_flow_m3_s],
+    assert sample['total_flow_demand_m3_s'] == pytest.approx(flow, rel=1e-12)
+    assert sample['engine_power_w'] == pytest.approx(engine, rel=1e-12)
+    assert sample['hydraulic_power_w'] == pytest.approx(float(force @ speeds), rel=1e-12)
+    assert sample['total_joint_power_w'] == pytest.approx(float(torque @ rate), rel=1e-12)
+    np.testing.assert_allclose(sample['flow_demand_m3_s'], math.pi / 4 * bores ** 2 * speeds,
                                rtol=1e-12)
-    assert totals['power_w'][2, 0] == pytest.approx(engine, rel=1e-12)
+    assert sample['cavitating'].tolist() == [False] * 3
 
 
-def test_totals_over_a_cycle_equal_each_samples_own_summary():
+def test_one_sample_equals_its_column_of_the_vectorized_figures():
     cycle = quintic_cycle(4.0, samples=41)
-    totals = sample_totals(MODEL, evaluate_cycle(MODEL, cycle))
+    inputs = (cycle.force_n, cycle.velocity_m_s, cycle.torque_n_m, cycle.rate_rad_s)
+    every = figures(MODEL, *inputs)
+    state = evaluate_cycle(MODEL, cycle)
+    np.testing.assert_array_equal(every['fed_pressure_margin'], state.pressure_margin)
     for k in range(cycle.time_s.size):
-        state = evaluate(MODEL, cycle.force_n[:, k], cycle.velocity_m_s[:, k],
-                         cycle.torque_n_m[:, k], cycle.rate_rad_s[:, k])
-        summary = summarize(MODEL, state)
-        np.testing.assert_allclose(totals['pump_flow_m3_s'][:, k], [
-            summary.pump_flow_m3_s, summary.pump_displacement_flow_m3_s,
-            summary.rated_pump_flow_m3_s], rtol=1e-12)
-        assert totals['power_w'][2, k] == pytest.approx(summary.engine_power_w, rel=1e-12)
+        one = sample_figures(MODEL, *(a[:, k] for a in inputs))
+        assert one.keys() == every.keys()
+        for name, values in one.items():
+            np.testing.assert_array_equal(values, every[name][..., k], err_msg=name)
+        summary = summarize(MODEL, evaluate(MODEL, *(a[:, k] for a in inputs)))
+        assert one['total_flow_demand_m3_s'] == pytest.approx(summary.pump_flow_m3_s,
+                                                              rel=1e-12)
+        assert one['engine_power_w'] == pytest.approx(summary.engine_power_w, rel=1e-12)
+
+
+def test_ratings_are_the_machines_own():
+    assert ratings(MODEL) == {
+        'rated_pump_flow_m3_s': MACHINE.pump.rated_flow_m3_s,
+        'available_engine_power_w': MACHINE.engine.rated_power_w
+        * MACHINE.engine.pto_power_fraction,
+        'supply_pressure_pa': MACHINE.hydraulics.supply_pressure_pa,
+        'relief_pressure_pa': MACHINE.hydraulics.relief_pressure_pa}
+
+
+def test_a_window_of_single_samples_reports_as_the_whole_cycle():
+    cycle = quintic_cycle(4.0, samples=41)
+    inputs = (cycle.force_n, cycle.velocity_m_s, cycle.torque_n_m, cycle.rate_rad_s)
+    window = [tuple(a[:, k] for a in inputs) for k in range(cycle.time_s.size)]
+    state = evaluate_cycle(MODEL, cycle)
+    assert margin_reports(MODEL, window, Thresholds()) == window_reports(
+        state, summarize(MODEL, state), Thresholds())
+    assert [r.level for r in margin_reports(MODEL, [], Thresholds())] == [3] * 4
 
 
 def _levels_at_margin(margin):

@@ -25,13 +25,9 @@ JOINT_STATES_TOPIC = 'joint_states'
 # History depth of every per-setpoint topic, both ends: a second of setpoints at 1 kHz, so a
 # node that falls briefly behind (start-up, a scheduling hiccup) catches up instead of dropping.
 STREAM_DEPTH = 1000
-HYDRAULICS_PREFIX = 'hydraulics/'
-# Per-cylinder hydraulics topics (Vector3Stamped x boom, y arm, z bucket), then the totals.
-HYDRAULICS_PER_CYLINDER = (
-    'cylinder_pressure_drop_pa', 'fed_chamber_pressure_pa', 'return_chamber_pressure_pa',
-    'valve_pressure_drop_pa', 'pressure_margin', 'return_pressure_margin', 'flow_demand_m3_s',
-    'valve_capacity_m3_s', 'flow_margin_m3_s', 'joint_power_w')
-HYDRAULICS_TOTALS = ('power_w', 'pump_flow_m3_s')
+# hydraulics_node's excavator_msgs: HydraulicState per setpoint, HydraulicRatings transient local.
+HYDRAULIC_STATE_TOPIC = 'hydraulic_state'
+HYDRAULIC_RATINGS_TOPIC = 'hydraulic_ratings'
 
 
 def qualified(topic: str, namespace: str = DEFAULT_NAMESPACE) -> str:

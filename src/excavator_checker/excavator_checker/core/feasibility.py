@@ -19,7 +19,7 @@ from excavator_hydraulics.core.cycle import CycleInputs
 from excavator_hydraulics.core.hydraulics import (
     CycleSummary, evaluate_cycle, flow_demand_ratio, HydraulicModel, HydraulicState, summarize)
 from excavator_hydraulics.core.sizing import rating_excesses, shortest_feasible_time_s
-from excavator_hydraulics.core.totals import sample_totals
+from excavator_hydraulics.core.outputs import sample_totals
 from excavator_trajectory.core.quintic import JointSamples
 import numpy as np
 
@@ -35,8 +35,6 @@ MAX_SEARCH_SAMPLES = 100_000  # about 1.5 s and 120 MB per evaluation
 # The shortest duration is rounded up to this, so that the retimed points' whole-nanosecond
 # times, each off by up to 0.5 ns, still hold every rating.
 DURATION_RESOLUTION_S = 1e-4
-# Rows of sample_totals: the delivered pump flow, the engine power demand.
-DELIVERED_ROW, ENGINE_ROW = 0, 2
 BOUND_KINDS = {'positions': ('joint limit', 'rad'), 'velocities': ('speed', 'rad/s'),
                'accelerations': ('acceleration', 'rad/s^2')}
 
@@ -172,7 +170,7 @@ class Checker:
         yield 'undersized', state.undersized, names, lambda n, r: (
             f'meter-in drop {state.valve_pressure_drop_pa[r, n]:.4g} Pa: no valve drop left')
         totals = sample_totals(model, state)
-        flow, engine = totals['pump_flow_m3_s'][DELIVERED_ROW], totals['power_w'][ENGINE_ROW]
+        flow, engine = totals['total_flow_demand_m3_s'], totals['engine_power_w']
         yield 'pump flow', flow > model.rated_pump_flow_m3_s, ('pump',), lambda n, r: (
             f'{flow[n]:.4g} m^3/s above the rated {model.rated_pump_flow_m3_s:.4g} m^3/s')
         yield 'engine power', engine > model.available_engine_power_w, ('engine',), \

@@ -11,6 +11,8 @@ from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 
+from .hydraulics import evaluate, summarize
+
 OK, WARN, ERROR, STALE = 0, 1, 2, 3
 
 
@@ -112,6 +114,18 @@ def window_reports(state, summary, thresholds: Thresholds) -> list[Report]:
 def stale_reports(count: int) -> list[Report]:
     """Return ``count`` STALE reports: a window without samples says nothing of the margins."""
     return [Report(STALE, 'no samples since the last report', {'sample_count': 0})] * count
+
+
+def margin_reports(model, samples, thresholds: Thresholds) -> list[Report]:
+    """Every cylinder's report, then the supply's, over a window of single samples.
+
+    ``samples`` holds one (force_n, velocity_m_s, torque_n_m, rate_rad_s) tuple of 1-D arrays
+    per sample, as a node collects them; an empty window is STALE.
+    """
+    if not samples:
+        return stale_reports(model.bore_m.size + 1)
+    state = evaluate(model, *(np.stack(column, axis=1) for column in zip(*samples)))
+    return window_reports(state, summarize(model, state), thresholds)
 
 
 def input_report(new_rejections: bool, last_rejection: str, publisher_counts: dict,
