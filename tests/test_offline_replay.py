@@ -7,16 +7,18 @@ import subprocess
 from excavator_bringup.bag_io import BagReader, BagWriter, type_definition
 from excavator_bringup.bag_setpoints import decode_setpoints, SETPOINT_TYPE
 from excavator_bringup.cdr import layout
-from excavator_bringup.processes import find_executable
+from excavator_bringup.processes import env_without, find_executable
 from excavator_bringup.replay import replay
-from excavator_bringup.replay_bag import joint_state_layout, stamped_layout
-from excavator_description import load_machine
+from excavator_bringup.replay_bag import (
+    hydraulic_state_layout, joint_state_layout, stamped_layout)
+from excavator_description import description_path, EXCAVATOR_20T_FILE, load_machine
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_dynamics.core.setpoints import (
     DEFAULT_MAX_JOINT_ACCELERATION_RAD_S2, DEFAULT_MAX_JOINT_SPEED_RAD_S, SetpointLimits,
     SetpointStream)
-from excavator_ros_common.topics import (
-    HYDRAULICS_PER_CYLINDER, HYDRAULICS_TOTALS, qualified, SETPOINT_TOPIC as RELATIVE_SETPOINTS)
+from excavator_hydraulics.core.hydraulics import HydraulicModel
+from excavator_hydraulics.core.outputs import figures
+from excavator_ros_common.topics import qualified, SETPOINT_TOPIC as RELATIVE_SETPOINTS
 from excavator_trajectory.core.quintic import DigCycle, Mode
 import numpy as np
 import pytest
@@ -147,16 +149,34 @@ def test_cdr_layouts_equal_rosbags_serialization_byte_for_byte():
     vector = TYPES['geometry_msgs/msg/Vector3']
     wrenches = stamped_layout('geometry_msgs/msg/WrenchStamped', 'base').encode(
         count, **stamp, **{f'wrench.force.{axis}': values[:, i] for i, axis in enumerate('xyz')})
-    vectors = stamped_layout('geometry_msgs/msg/Vector3Stamped').encode(
-        count, **stamp, **{f'vector.{axis}': values[:, 3 + i] for i, axis in enumerate('xyz')})
     for k in range(count):
         wrench = TYPES['geometry_msgs/msg/Wrench'](force=vector(*values[k, :3]),
                                                    torque=vector(0.0, 0.0, 0.0))
         assert wrenches[k].tobytes() == _serialized(
             'geometry_msgs/msg/WrenchStamped', header=header(k, 'base'), wrench=wrench)
-        assert vectors[k].tobytes() == _serialized(
-            'geometry_msgs/msg/Vector3Stamped', header=header(k, ''),
-            vector=vector(*values[k, 3:6]))
+
+
+def test_hydraulic_state_layout_of_four_cylinders_encodes_as_rosbags_serializes():
+    """The 20 t machine's four cylinders on three joints, every field distinct."""
+    machine = load_machine(description_path(EXCAVATOR_20T_FILE))
+    rng = np.random.default_rng(8)
+    count = 5
+    inputs = [rng.normal(size=(rows, count)) * scale for rows, scale in
+              ((4, 1e5), (4, 0.1), (3, 1e4), (3, 0.5))]
+    hydraulics = figures(HydraulicModel.from_machine(machine), *inputs)
+    assert hydraulics['cavitating'].any() or hydraulics['flow_margin_m3_s'].min() < 0
+    rows = hydraulic_state_layout(machine, hydraulics).encode(
+        count, **{'header.stamp.sec': np.arange(count), 'header.stamp.nanosec': np.arange(count)},
+        **{name: values.T for name, values in hydraulics.items()})
+    type_name = 'excavator_msgs/msg/HydraulicState'
+    for k in range(count):
+        message = TYPESTORE.deserialize_cdr(rows[k].tobytes(), type_name)
+        assert message.cylinder_names == list(machine.cylinder_names)
+        assert message.joint_names == list(machine.joint_names)
+        assert (message.header.stamp.sec, message.header.stamp.nanosec) == (k, k)
+        for name, values in hydraulics.items():
+            np.testing.assert_array_equal(getattr(message, name), values[..., k], err_msg=name)
+        assert bytes(TYPESTORE.serialize_cdr(message, type_name)) == rows[k].tobytes()
 
 
 def test_setpoint_layout_reads_what_rosbags_wrote_and_writes_it_back_byte_for_byte():
@@ -211,10 +231,10 @@ def test_each_cut_starts_with_an_empty_bucket_as_in_the_node_step_by_step():
     np.testing.assert_allclose(node_volume, volume, rtol=1e-12, atol=1e-15)
 
 
-def _offline_replay(*arguments, cwd):
+def _offline_replay(*arguments, cwd, env=None):
     return subprocess.run([find_executable('excavator_bringup', 'offline_replay'),
                            *map(str, arguments), '--no-progress'], capture_output=True,
-                          text=True, timeout=60, cwd=cwd)
+                          text=True, timeout=60, cwd=cwd, env=env)
 
 
 def test_output_bag_holds_every_message_the_nodes_publish_and_nothing_outside_dir(tmp_path):
@@ -234,16 +254,16 @@ def test_output_bag_holds_every_message_the_nodes_publish_and_nothing_outside_di
         types = {topic: record.type_name for topic, record in bag.topics.items()}
         decoded = {}
         for topic, type_name, log_ns, data in bag.messages():
-            decoded.setdefault(topic, []).append((log_ns, TYPESTORE.deserialize_cdr(
-                data, type_name)))
+            decoded.setdefault(topic, []).append((log_ns, TYPESTORE.deserialize_cdr(data, type_name)))
     outputs = ['/excavator/joint_torques', '/excavator/joint_states', '/excavator/soil_force',
-               '/excavator/soil_state', '/excavator/cylinders'] + [
-        '/excavator/hydraulics/' + name for name in HYDRAULICS_PER_CYLINDER + HYDRAULICS_TOTALS]
-    assert sorted(counts) == sorted(outputs + [SETPOINT_TOPIC])
+               '/excavator/soil_state', '/excavator/cylinders', '/excavator/hydraulic_state']
+    assert sorted(counts) == sorted(outputs + [SETPOINT_TOPIC, '/excavator/hydraulic_ratings'])
+    assert counts.pop('/excavator/hydraulic_ratings') == 1
     assert all(count == len(messages) for count in counts.values()), counts
     assert types['/excavator/soil_force'] == 'geometry_msgs/msg/WrenchStamped'
     assert types['/excavator/soil_state'] == SOIL_STATE
-    assert types['/excavator/hydraulics/power_w'] == 'geometry_msgs/msg/Vector3Stamped'
+    assert types['/excavator/hydraulic_state'] == 'excavator_msgs/msg/HydraulicState'
+    assert types['/excavator/hydraulic_ratings'] == 'excavator_msgs/msg/HydraulicRatings'
     # logged at the setpoint's receive time, stamped with the setpoint's stamp
     setpoints = [(log_ns, TYPESTORE.deserialize_cdr(d, SETPOINT_TYPE)) for log_ns, d in messages]
     for topic in outputs:
@@ -347,6 +367,19 @@ def test_a_topic_of_a_type_nobody_installed_beside_the_setpoints_is_left_alone(t
     with BagReader(tmp_path / 'out' / 'bag') as bag:
         assert bag.topics[SETPOINT_TOPIC].message_count == len(messages)
         assert '/stranger' not in bag.topics
+
+
+def test_without_our_messages_installed_their_topics_are_left_out_with_one_warning(tmp_path):
+    _write_bag(tmp_path / 'in', _dig(cycle_time_s=0.5))
+    result = _offline_replay(tmp_path / 'in', '--output-dir', tmp_path / 'out', cwd=tmp_path,
+                             env=env_without('excavator_msgs'))
+    assert result.returncode == 0, result.stderr
+    warnings = [line for line in result.stderr.splitlines() if 'not writing' in line]
+    assert len(warnings) == 1 and 'excavator_msgs/msg/' in warnings[0], result.stderr
+    assert 'Traceback' not in result.stderr
+    with BagReader(tmp_path / 'out' / 'bag') as bag:
+        assert '/excavator/joint_torques' in bag.topics
+        assert not any(topic.startswith('/excavator/hydraulic_') for topic in bag.topics)
 
 
 def test_an_existing_output_bag_is_refused_and_left_alone(tmp_path):

@@ -6,7 +6,7 @@
   ros__parameters:
     use_sim_time: false
     machine_file: excavator_20t.yaml   # a bare name selects the installed description
-trajectory_node:
+/**/trajectory_node:
   ros__parameters:
     mode: once                     # once | repeat | hold
     cycle_time_s: 10.0             # one dig [s]
@@ -15,7 +15,7 @@ trajectory_node:
     goal_position_rad: [0.45, -2.10, -2.30]
     start_delay_s: 2.0             # let the recorder and downstream nodes match first
     wait_for_subscribers: 2        # dynamics_node and bag_recorder
-hydraulics_node:
+/**/hydraulics_node:
   ros__parameters: {}
-dynamics_node:
+/**/dynamics_node:
   ros__parameters: {}

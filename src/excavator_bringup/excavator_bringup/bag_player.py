@@ -3,7 +3,8 @@
 Message k goes out at start + (stamp_k - stamp_0) / rate on the monotonic clock, so timing errors
 do not accumulate. With publish_clock, /clock carries each message's bag stamp just before the
 message, so nodes with use_sim_time see the bag's time. Publishers offer what the recording's
-publishers offered (reliable, transient local) so latched topics stay latched. SIGINT and
+publishers offered (reliable, transient local) so latched topics stay latched; a topic whose
+type is not installed here is skipped with one warning. SIGINT and
 SIGTERM stop it as they stop every node (``StopFlag``: the first ends the playing, more change
 nothing) with exit code 0.
 """
@@ -73,14 +74,19 @@ class BagPlayer(Node):
         if missing:
             raise PlayerParameterError(
                 f'topics: {missing} not in the bag (it has {sorted(self._bag.topics)})')
-        self._selected = selected
         renames = _parse_remap(remap)
         self._outputs = {}
         for topic in selected:
             record = self._bag.topics[topic]
+            try:
+                message_type = import_message(record.type_name)
+            except UnknownMessageType as error:
+                self.get_logger().warning(f'not playing {topic} [{record.type_name}]: {error}')
+                continue
             qos = adapted_qos([to_rclpy_qos(q) for q in record.offered_qos], depth)
-            self._outputs[topic] = self.create_publisher(
-                import_message(record.type_name), renames.get(topic, topic), qos)
+            self._outputs[topic] = self.create_publisher(message_type, renames.get(topic, topic),
+                                                         qos)
+        self._selected = list(self._outputs)
         self._clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, depth)
 
     def play(self) -> None:
@@ -157,7 +163,7 @@ def main(args=None):
     logger = rclpy.logging.get_logger('bag_player')
     try:
         player = BagPlayer(stop)
-    except (BagError, PlayerParameterError, ParameterException, UnknownMessageType) as error:
+    except (BagError, PlayerParameterError, ParameterException) as error:
         logger.fatal(f'refusing to start: {bounded_reason(error)}')
         rclpy.try_shutdown()
         sys.exit(2)

@@ -50,6 +50,19 @@ def ros_env(domain_id=None, **extra) -> dict:
     return env
 
 
+def env_without(package: str, env=None) -> dict:
+    """Return ``env`` (default ``ros_env()``) with ``package``'s install prefix off every path.
+
+    Tools then run as on a machine that never installed ``package``.
+    """
+    prefix = get_package_prefix(package)
+    env = dict(env or ros_env())
+    for key in ('AMENT_PREFIX_PATH', 'CMAKE_PREFIX_PATH', 'PYTHONPATH', 'LD_LIBRARY_PATH'):
+        env[key] = os.pathsep.join(path for path in env.get(key, '').split(os.pathsep)
+                                   if not path.startswith(prefix))
+    return env
+
+
 def ros_arguments(parameters=None, remappings=None) -> list[str]:
     """Return ``--ros-args`` with ``-p name:=value`` and ``-r from:=to`` for each item."""
     arguments = ['--ros-args']

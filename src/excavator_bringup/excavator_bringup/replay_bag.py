@@ -1,12 +1,15 @@
 """The replay's outputs as a bag: every message dynamics_node and hydraulics_node publish.
 
 Each output is serialized for all its samples at once (:mod:`excavator_bringup.cdr`) and logged
-at its setpoint's receive time, in the order the nodes publish.
+at its setpoint's receive time, in the order the nodes publish. Without excavator_msgs
+installed, hydraulics_node's outputs are left out with one warning.
 """
+
+import logging
 
 from excavator_bringup.bag_io import BagWriter
 from excavator_bringup.bag_setpoints import SETPOINT_TYPE
-from excavator_bringup.bag_types import TYPESTORE
+from excavator_bringup.bag_types import TYPESTORE, UnknownTypeError
 from excavator_bringup.cdr import example, layout
 from excavator_bringup.replay import Replay
 from excavator_description.model import Machine
@@ -58,6 +61,19 @@ def _hydraulic_ratings(machine: Machine) -> tuple[bytes, int]:
     return data, len(data)
 
 
+def _hydraulics_outputs(machine: Machine, result: Replay) -> dict:
+    """Return hydraulics_node's outputs as serialized_outputs' items (before the namespace)."""
+    setpoints, answered = result.setpoints, result.hydraulics_answered
+    # Published once, before any setpoint: logged with the first.
+    first = np.arange(setpoints.log_ns.size) == 0
+    return {
+        HYDRAULIC_RATINGS_TOPIC: (HYDRAULIC_RATINGS, first, *_hydraulic_ratings(machine)),
+        HYDRAULIC_STATE_TOPIC: (HYDRAULIC_STATE, answered, *_rows(
+            hydraulic_state_layout(machine, result.hydraulics), setpoints, answered,
+            **{name: values.T for name, values in result.hydraulics.items()})),
+    }
+
+
 def _rows(shape, setpoints, where, **values) -> tuple[bytes, int]:
     """Serialize the messages at ``where`` (a mask); return (concatenated bytes, size)."""
     sec, nanosec = setpoints.sec[where], setpoints.nanosec[where]
@@ -95,13 +111,11 @@ def serialized_outputs(machine: Machine, result: Replay, namespace=DEFAULT_NAMES
             list(machine.cylinder_names), setpoints, published, cylinders.length_m,
             cylinders.velocity_m_s, cylinders.force_n)),
     }
-    # Published once, before any setpoint: logged with the first.
-    first = np.arange(setpoints.log_ns.size) == 0
-    outputs[HYDRAULIC_RATINGS_TOPIC] = (HYDRAULIC_RATINGS, first, *_hydraulic_ratings(machine))
-    hydraulics = result.hydraulics_answered
-    outputs[HYDRAULIC_STATE_TOPIC] = (HYDRAULIC_STATE, hydraulics, *_rows(
-        hydraulic_state_layout(machine, result.hydraulics), setpoints, hydraulics,
-        **{name: values.T for name, values in result.hydraulics.items()}))
+    try:
+        outputs.update(_hydraulics_outputs(machine, result))
+    except UnknownTypeError as error:  # excavator_msgs is not installed here
+        logging.getLogger('offline_replay').warning(
+            f'offline_replay: not writing hydraulics_node outputs: {error}')
     return {qualified(topic, namespace): (type_name, data, size, np.flatnonzero(where))
             for topic, (type_name, where, data, size) in outputs.items()}
 

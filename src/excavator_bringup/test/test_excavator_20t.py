@@ -7,17 +7,24 @@ cylinder forces within what the bores give at the supply pressure, the soil forc
 
 import json
 from pathlib import Path
+import subprocess
 
 from excavator_bringup import dig_cycle
+from excavator_bringup.bag_io import BagReader
+from excavator_bringup.bag_setpoints import read_bag_setpoints, stamp_ordered
+from excavator_bringup.bag_types import deserialize
 from excavator_bringup.cycle_report import analyse
+from excavator_bringup.processes import find_executable
 from excavator_description import description_path, EXCAVATOR_20T_FILE, load_machine
 from excavator_description.params_file import node_machine
 from excavator_dynamics.core.pipeline import DynamicsChain
+from excavator_dynamics.core.setpoints import SetpointLimits
 from excavator_hydraulics.core.digging_force import iso6015_forces_n, rated_pressure_pa
+from excavator_hydraulics.core.hydraulics import HydraulicModel
+from excavator_hydraulics.core.outputs import figures
 from excavator_trajectory.core.quintic import DigCycle, Mode
 import numpy as np
 import pytest
-import yaml
 
 PARAMS = Path(__file__).resolve().parents[1] / 'config' / 'dig_cycle_20t.yaml'
 
@@ -29,7 +36,7 @@ def machine():
 
 @pytest.fixture(scope='module')
 def trajectory():
-    return yaml.safe_load(PARAMS.read_text())['trajectory_node']['ros__parameters']
+    return dig_cycle.trajectory_parameters(PARAMS)
 
 
 @pytest.fixture(scope='module')
@@ -107,3 +114,35 @@ def test_offline_dig_cycle_reports_on_the_20t_and_names_its_class(machine, tmp_p
         assert summary[key] == pytest.approx(value)
     assert summary['machine_class']['bucket_digging_force_n'] == [120e3, 160e3]
     assert summary['cylinder_names'] == list(machine.cylinder_names)
+
+
+def test_live_dig_cycle_answers_every_setpoint_with_the_four_cylinders_of_the_cores(
+        machine, tmp_path):
+    """dig_cycle with the live stack: HydraulicState arrays of 4 cylinders, as offline."""
+    output = tmp_path / 'live'
+    result = subprocess.run(
+        [find_executable('excavator_bringup', 'dig_cycle'), '--params-file', str(PARAMS),
+         '--output-dir', str(output), '--no-sweep'],
+        capture_output=True, text=True, timeout=180, start_new_session=True)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    stamps, samples = stamp_ordered(read_bag_setpoints(output / 'bag',
+                                                       SetpointLimits.from_machine(machine)))
+    with BagReader(output / 'bag') as bag:
+        live = {}
+        for _, type_name, _, data in bag.messages(['/excavator/hydraulic_state']):
+            message = deserialize(data, type_name)
+            live[message.header.stamp.sec * 10**9 + message.header.stamp.nanosec] = message
+    assert sorted(live) == stamps.tolist()
+    dynamics = DynamicsChain(machine).evaluate(
+        samples.position_rad, samples.velocity_rad_s, samples.acceleration_rad_s2)
+    cylinders = dynamics.cylinders
+    offline = figures(HydraulicModel.from_machine(machine), cylinders.force_n,
+                      cylinders.velocity_m_s, dynamics.joint_torque_n_m, samples.velocity_rad_s)
+    messages = [live[s] for s in stamps.tolist()]
+    assert all(m.cylinder_names == list(machine.cylinder_names) for m in messages)
+    for name, truth in offline.items():
+        got = np.array([getattr(m, name) for m in messages]).T
+        assert got.shape == truth.shape, name
+        scale = max(float(np.abs(truth).max()), 1e-300)
+        np.testing.assert_allclose(got, truth, rtol=1e-9, atol=1e-12 * scale, err_msg=name)
+    assert np.array([m.fed_chamber_pressure_pa for m in messages]).shape[1] == 4

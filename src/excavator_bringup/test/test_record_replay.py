@@ -12,7 +12,7 @@ from pathlib import Path
 import signal
 import time
 
-from ament_index_python.packages import get_package_prefix, get_package_share_directory
+from ament_index_python.packages import get_package_share_directory
 from builtin_interfaces.msg import Time
 from excavator_bringup import processes
 from excavator_bringup.bag_io import BagError, BagReader, type_definition
@@ -214,10 +214,10 @@ def listener_factory():
         listener.close()
 
 
-def start_player(bag, log_path, **parameters):
+def start_player(bag, log_path, env=None, **parameters):
     return processes.start(PACKAGE, 'bag_player', processes.ros_arguments(
         {'bag_path': str(bag), 'wait_for_subscribers': 1, **parameters}),
-        env=processes.ros_env(), log_path=log_path)
+        env=env or processes.ros_env(), log_path=log_path)
 
 
 def bag_messages(bag, topic):
@@ -331,20 +331,14 @@ def test_recorder_refuses_an_existing_output_with_one_line(tmp_path):
     assert [p.name for p in existing.iterdir()] == ['keep.txt']
 
 
-OWN_TOPIC = '/excavator/hydraulics/state'
+OWN_TOPIC = '/excavator/test_hydraulic_state'
 OWN_TYPE = 'excavator_msgs/msg/HydraulicState'
 TEXT_TOPIC = '/excavator/note'
 OWN_COUNT = 20
 
 
 def env_without_our_messages() -> dict:
-    """Return the test environment with excavator_msgs' install prefix off every search path."""
-    prefix = get_package_prefix('excavator_msgs')
-    env = processes.ros_env()
-    for key in ('AMENT_PREFIX_PATH', 'CMAKE_PREFIX_PATH', 'PYTHONPATH', 'LD_LIBRARY_PATH'):
-        env[key] = os.pathsep.join(path for path in env.get(key, '').split(os.pathsep)
-                                   if not path.startswith(prefix))
-    return env
+    return processes.env_without('excavator_msgs')
 
 
 def start_own_type_recorder(bag: Path, log_path: Path, env):
@@ -373,7 +367,10 @@ def closed_counts(bag: Path) -> dict:
 
 def test_our_own_type_records_with_the_live_hash_decodes_and_replays(tmp_path,
                                                                      listener_factory):
-    """Recorder A knows excavator_msgs; recorder B, without it, skips that topic with a warning."""
+    """Recorder A knows excavator_msgs; recorder B, without it, skips that topic with a warning.
+
+    A player without excavator_msgs plays A's bag but that topic, which it skips with a warning.
+    """
     publishing = listener_factory({})
     node = publishing.node
 
@@ -432,3 +429,19 @@ def test_our_own_type_records_with_the_live_hash_decodes_and_replays(tmp_path,
     finally:
         player.stop()
     assert [data for _, data in received] == recorded
+
+    notes = listener_factory({'/replay/note': String})
+    player = start_player(own, tmp_path / 'unaware_player.log', env=env_without_our_messages(),
+                          remap=[f'{TEXT_TOPIC}:=/replay/note'])
+    try:
+        received = notes.received['/replay/note']
+        notes.spin_while(lambda: len(received) < OWN_COUNT, 30.0)
+        assert player.wait(10.0) == 0, player.output()
+    finally:
+        player.stop()
+    assert len(received) == OWN_COUNT
+    skipped = [line for line in player.output().splitlines()
+               if f'not playing {OWN_TOPIC}' in line]
+    assert len(skipped) == 1 and 'WARN' in skipped[0], player.output()
+    assert 'Traceback' not in player.output()
+

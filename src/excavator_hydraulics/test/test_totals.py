@@ -3,7 +3,7 @@
 from dataclasses import replace
 import math
 
-from excavator_description import load_machine
+from excavator_description import description_path, EXCAVATOR_20T_FILE, load_machine
 from excavator_hydraulics.core.diagnostics import (
     cylinder_reports, ERROR, margin_reports, OK, supply_report, Thresholds, WARN,
     window_reports)
@@ -71,6 +71,17 @@ def test_a_window_of_single_samples_reports_as_the_whole_cycle():
     assert margin_reports(MODEL, window, Thresholds()) == window_reports(
         state, summarize(MODEL, state), Thresholds())
     assert [r.level for r in margin_reports(MODEL, [], Thresholds())] == [3] * 4
+
+
+def test_two_cylinders_on_one_joint_report_each_its_own_piston_power():
+    machine = load_machine(description_path(EXCAVATOR_20T_FILE))
+    model = HydraulicModel.from_machine(machine)
+    force, speed = np.array([2e5, 1e5, -5e4, 3e4]), np.array([0.05, 0.05, -0.1, 0.2])
+    reports = margin_reports(model, [(force, speed, np.full(3, 1e3), np.full(3, 0.1))],
+                             Thresholds())
+    assert len(reports) == len(machine.cylinders) + 1 == 5
+    assert [r.values['peak_cylinder_power_w'] for r in reports[:4]] == pytest.approx(
+        np.abs(force * speed), rel=1e-15)
 
 
 def _levels_at_margin(margin):

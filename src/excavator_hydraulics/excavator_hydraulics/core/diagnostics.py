@@ -57,7 +57,10 @@ def _cylinder_level(summary, i, short_flow, tight_flow, thresholds) -> tuple[int
 
 
 def cylinder_reports(state, summary, thresholds: Thresholds) -> list[Report]:
-    """Per cylinder: the report over the window of ``state`` (3, N) and its ``summary``."""
+    """Per cylinder: the report over the window of ``state`` (cylinders, N) and its ``summary``.
+
+    Its power is the piston's own (two cylinders may share a joint, and its joint power).
+    """
     tight_flow = (state.flow_margin_m3_s
                   < thresholds.flow_margin_warn * state.valve_capacity_m3_s).sum(axis=1)
     short_flow = summary.flow_short_samples
@@ -72,7 +75,7 @@ def cylinder_reports(state, summary, thresholds: Thresholds) -> list[Report]:
             'peak_flow_demand_m3_s': float(state.flow_demand_m3_s[i].max()),
             'min_valve_capacity_m3_s': float(state.valve_capacity_m3_s[i].min()),
             'min_flow_margin_m3_s': float(summary.min_flow_margin_m3_s[i]),
-            'peak_joint_power_w': float(summary.peak_joint_power_w[i]),
+            'peak_cylinder_power_w': float(np.abs(state.cylinder_power_w[i]).max()),
             'min_fed_chamber_pressure_pa': float(summary.min_fed_chamber_pressure_pa[i]),
             'peak_return_chamber_pressure_pa': float(summary.peak_return_chamber_pressure_pa[i]),
             'min_return_pressure_margin': float(summary.min_return_pressure_margin[i]),
