@@ -2,7 +2,7 @@
 """Benchmark the live stack, trajectory -> dynamics -> hydraulics as processes; print figures.
 
 For each executor (the nodes' ``executor`` parameter) and each rate: setpoints expected on the
-stamp grid, seen here and answered by ``/excavator/hydraulics/power_w`` (matched by stamp), the
+stamp grid, seen here and answered by ``/excavator/hydraulic_state`` (matched by stamp), the
 latency from a setpoint's stamp to the arrival here of its setpoint and of its hydraulics output
 (p50, p99, max), and each node's CPU share of one core from ``/proc/<pid>/stat`` over the
 measuring window. Goals: no loss and p99 under 2 ms at 1 kHz, CPU under 5 % per node at 100 Hz.
@@ -19,15 +19,15 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from excavator_bringup import processes
+from excavator_msgs.msg import HydraulicState
 from excavator_ros_common.node_main import EXECUTORS, make_executor
-from geometry_msgs.msg import Vector3Stamped
 import numpy as np
 import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import JointTrajectory
 
 SETPOINT_TOPIC = '/excavator/joint_setpoints'
-OUTPUT_TOPIC = '/excavator/hydraulics/power_w'
+OUTPUT_TOPIC = '/excavator/hydraulic_state'
 NODES = (('excavator_dynamics', 'dynamics_node'), ('excavator_hydraulics', 'hydraulics_node'),
          ('excavator_trajectory', 'trajectory_node'))
 # Cumulative counters read from the nodes' last /diagnostics once the setpoints have stopped.
@@ -50,7 +50,7 @@ class Probe:
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         self.node.create_subscription(JointTrajectory, SETPOINT_TOPIC,
                                       lambda m: self._record(self.setpoints, m), qos)
-        self.node.create_subscription(Vector3Stamped, OUTPUT_TOPIC,
+        self.node.create_subscription(HydraulicState, OUTPUT_TOPIC,
                                       lambda m: self._record(self.outputs, m), qos)
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 10)
         self.executor = make_executor(executor_name, context=self.context)

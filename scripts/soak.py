@@ -14,7 +14,7 @@ import threading
 import time
 
 from excavator_bringup import processes
-from geometry_msgs.msg import Vector3Stamped
+from excavator_msgs.msg import HydraulicState
 import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -25,7 +25,7 @@ from trajectory_msgs.msg import JointTrajectory
 NODES = (('excavator_hydraulics', 'hydraulics_node'), ('excavator_dynamics', 'dynamics_node'))
 STAGES = {'setpoint': ('/excavator/joint_setpoints', JointTrajectory),
           'dynamics': ('/excavator/joint_torques', JointState),
-          'hydraulics': ('/excavator/hydraulics/power_w', Vector3Stamped)}
+          'hydraulics': ('/excavator/hydraulic_state', HydraulicState)}
 
 
 def rss_mb(pid: int) -> float:

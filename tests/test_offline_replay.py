@@ -4,6 +4,7 @@ import json
 from pathlib import Path
 import subprocess
 
+from excavator_bringup import bag_types
 from excavator_bringup.bag_io import BagReader, BagWriter, type_definition
 from excavator_bringup.bag_setpoints import decode_setpoints, SETPOINT_TYPE
 from excavator_bringup.cdr import layout

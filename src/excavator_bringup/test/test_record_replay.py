@@ -444,4 +444,3 @@ def test_our_own_type_records_with_the_live_hash_decodes_and_replays(tmp_path,
                if f'not playing {OWN_TOPIC}' in line]
     assert len(skipped) == 1 and 'WARN' in skipped[0], player.output()
     assert 'Traceback' not in player.output()
-
