@@ -47,6 +47,13 @@ def _expected(machine, force_n, velocity_m_s, torque_n_m, rate_rad_s) -> dict:
     return expected
 
 
+def _numbers(message) -> list:
+    """Return every number of a HydraulicState: its arrays' entries, then its totals."""
+    return [float(v) for name in HydraulicState.get_fields_and_field_types()
+            if name not in ('header', 'cylinder_names', 'joint_names')
+            for v in np.atleast_1d(getattr(message, name))]
+
+
 def _assert_equal_to_core(received: list, expected: dict, stamps_ns, machine) -> None:
     """Assert one message per stamp, named as the machine, every field equal to the core's."""
     by_stamp = {_ns(m.header.stamp): m for m in received}

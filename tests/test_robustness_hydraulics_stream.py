@@ -17,7 +17,7 @@ import numpy as np
 from robustness_support import draw_batch, error_lines, values_of
 from sensor_msgs.msg import JointState
 from test_hydraulics_topics import (
-    _assert_equal_to_core, _expected, _fed_hydraulics_node, _ns, CYLINDERS, JOINTS)
+    _assert_equal_to_core, _expected, _fed_hydraulics_node, _ns, _numbers, CYLINDERS, JOINTS)
 from topic_support import wait_for
 
 PENDING_STAMPS = STREAM_DEPTH  # hydraulics_node keeps at most this many unpaired stamps a side
@@ -141,15 +141,14 @@ def test_malformed_stream_is_refused_counted_throttled_and_valid_pairs_answered(
                                           for n in unpaired.values())),
     })
     assert wait_for(lambda: {k: inputs().get(k) for k in want} == want
-                    and all(len(v) >= len(answered) for v in received.values()), 20.0), \
+                    and len(received) >= len(answered), 20.0), \
         (inputs(), want, node.output())
     elapsed_s = time.monotonic() - started
     assert any(s.level == DiagnosticStatus.WARN for a in arrays for s in a.status
                if s.name == 'hydraulics_node: inputs')
 
-    for values in received.values():
-        assert len(values) == len(answered)
-        assert all(math.isfinite(x) for m in values for x in (m.vector.x, m.vector.y, m.vector.z))
+    assert len(received) == len(answered)
+    assert all(math.isfinite(x) for m in received for x in _numbers(m))
 
     def joint_order(side, names):
         names_sent, sent, _ = side
@@ -159,7 +158,7 @@ def test_malformed_stream_is_refused_counted_throttled_and_valid_pairs_answered(
     inputs_by_row = [np.array([col[side][key] for col in columns]).T for side, key in (
         (1, 'effort'), (1, 'velocity'), (0, 'effort'), (0, 'velocity'))]
     _assert_equal_to_core(received, _expected(machine, *inputs_by_row),
-                          [_ns(stamp) for stamp, _, _ in answered])
+                          [_ns(stamp) for stamp, _, _ in answered], machine)
     boom_reports = [s for a in arrays for s in a.status
                     if s.name == 'hydraulics_node: boom_cylinder']
     assert sum(int(values_of(s)['sample_count']) for s in boom_reports) == len(answered)

@@ -6,7 +6,6 @@ stamp. HydraulicRatings go out transient local at start and when the machine cha
 overflowing inputs are refused and counted; /diagnostics reports the core's window policy.
 """
 
-from array import array
 from collections import deque
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -17,6 +16,7 @@ from excavator_hydraulics.core.hydraulics import HydraulicModel
 from excavator_hydraulics.core.outputs import ratings, sample_figures
 from excavator_hydraulics.pairing import StampPairs
 from excavator_msgs.msg import HydraulicRatings, HydraulicState
+from excavator_ros_common.conversions import message_fields
 from excavator_ros_common.diagnostics import status
 from excavator_ros_common.node_main import run_node
 from excavator_ros_common.parameters import (
@@ -34,13 +34,6 @@ from sensor_msgs.msg import JointState
 PENDING_STAMPS = STREAM_DEPTH
 MAX_WINDOW_SAMPLES = 100_000
 LOG_THROTTLE_S = 1.0
-
-
-def _field(values):
-    """Return a core figure as its message field takes it: float64[], bool[] or float64."""
-    if isinstance(values, float):
-        return values
-    return values.tolist() if values.dtype == bool else array('d', values)
 
 
 def _status(name, report) -> DiagnosticStatus:
@@ -69,8 +62,8 @@ class HydraulicsNode(Node):
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         self._pairs = StampPairs(PENDING_STAMPS)
         self._window = deque(maxlen=MAX_WINDOW_SAMPLES)
-        self._counts = {'answered': 0, 'rejected_torques': 0, 'rejected_cylinders': 0,
-                        'rejected_results': 0}
+        self._counts = dict.fromkeys(('answered', 'rejected_torques', 'rejected_cylinders',
+                                      'rejected_results'), 0)
         self._reported = dict(self._counts)
         self._last_rejection = ''
         self._inputs = tuple(self.create_subscription(
@@ -94,18 +87,19 @@ class HydraulicsNode(Node):
             checked = ordered_arrays(message.name, self._names[side], {
                 'velocity': message.velocity, 'effort': message.effort})
             stamp_ns = stamp_nanoseconds(message.header.stamp)
-        except InputRejected as error:
-            self._refuse(side, f'{side} message', error)
+        except InputRejected as error:  # each log call throttles on its own
+            self._refuse(side, error)
+            self.get_logger().error(f'{side} message refused: {error}',
+                                    throttle_duration_sec=LOG_THROTTLE_S)
             return
         publishers = max(subscription.get_publisher_count() for subscription in self._inputs)
         pair = self._pairs.add(side, stamp_ns, checked, publishers)
         if pair is not None:
             self._answer(message.header.stamp, *pair)
 
-    def _refuse(self, side, what, error) -> None:
+    def _refuse(self, side, error) -> None:
         self._counts[f'rejected_{side}'] += 1
         self._last_rejection = f'{side}: {error}'
-        self.get_logger().error(f'{what} refused: {error}', throttle_duration_sec=LOG_THROTTLE_S)
 
     def _answer(self, stamp, torques, cylinders) -> None:
         sample = (cylinders['effort'], cylinders['velocity'], torques['effort'],
@@ -115,11 +109,12 @@ class HydraulicsNode(Node):
         try:
             check_finite_results(figures)
         except InputRejected as error:
-            self._refuse('results', 'paired sample', error)
+            self._refuse('results', error)
+            self.get_logger().error(f'paired sample refused: {error}',
+                                    throttle_duration_sec=LOG_THROTTLE_S)
             return
         message = HydraulicState(cylinder_names=self._cylinder_names,
-                                 joint_names=self._joint_names,
-                                 **{name: _field(values) for name, values in figures.items()})
+                                 joint_names=self._joint_names, **message_fields(figures))
         message.header.stamp = stamp
         self._state_pub.publish(message)
         self._window.append(sample)
@@ -139,10 +134,9 @@ class HydraulicsNode(Node):
         counts, reported = self._counts, self._reported
         rejected = any(counts[k] > reported[k] for k in counts if k.startswith('rejected_'))
         publishers = {s.topic_name: s.get_publisher_count() for s in self._inputs}
-        torques, cylinders = (publishers[s.topic_name] for s in self._inputs)
-        values = {'torque_publisher_count': torques, 'cylinder_publisher_count': cylinders,
-                  **self._pairs.counts()}
-        values.update({f'{name}_count': count for name, count in counts.items()})
+        values = dict(zip(('torque_publisher_count', 'cylinder_publisher_count'),
+                          publishers.values()), **self._pairs.counts(),
+                      **{f'{name}_count': count for name, count in counts.items()})
         return _status('inputs', input_report(rejected, self._last_rejection, publishers, values))
 
 
