@@ -46,6 +46,7 @@ def test_two_setpoints_with_one_stamp_are_answered_and_sized_by_the_latest(tmp_p
     assert result.returncode == 0, result.stderr
     with BagReader(tmp_path / 'out' / 'bag') as bag:
         counts = {topic: record.message_count for topic, record in bag.topics.items()}
+    assert counts.pop('/excavator/hydraulic_ratings') == 1  # published once, not per setpoint
     assert set(counts.values()) == {len(twice)}, counts
 
     _write_bag(tmp_path / 'once', messages)
