@@ -365,6 +365,27 @@ def closed_counts(bag: Path) -> dict:
         return {}
 
 
+def assert_one_warning(output: str, text: str) -> None:
+    """Assert that ``output`` says ``text`` in one WARN line, and has no traceback."""
+    lines = [line for line in output.splitlines() if text in line]
+    assert len(lines) == 1 and 'WARN' in lines[0], output
+    assert 'Traceback' not in output
+
+
+def played(listener_factory, bag, topic, message_type, log_path, env=None, **parameters):
+    """Play ``bag`` with ``topic`` renamed into a listener; return (what came, the output)."""
+    into = '/replay' + topic
+    listener = listener_factory({into: message_type})
+    player = start_player(bag, log_path, env=env, remap=[f'{topic}:={into}'], **parameters)
+    try:
+        received = listener.received[into]
+        listener.spin_while(lambda: len(received) < OWN_COUNT, 30.0)
+        assert player.wait(10.0) == 0, player.output()
+    finally:
+        player.stop()
+    return received, player.output()
+
+
 def test_our_own_type_records_with_the_live_hash_decodes_and_replays(tmp_path,
                                                                      listener_factory):
     """Recorder A knows excavator_msgs; recorder B, without it, skips that topic with a warning.
@@ -414,33 +435,12 @@ def test_our_own_type_records_with_the_live_hash_decodes_and_replays(tmp_path,
         assert [list(m.cavitating) for m in decoded] == \
             [list(hydraulic_state(i).cavitating) for i in range(OWN_COUNT)]
         assert [m.engine_power_w for m in decoded] == [100.0 * i for i in range(OWN_COUNT)]
-    skipped = [line for line in recorders[1].output().splitlines()
-               if f'not recording {OWN_TOPIC}' in line]
-    assert len(skipped) == 1 and 'WARN' in skipped[0], recorders[1].output()
-    assert 'Traceback' not in recorders[1].output()
+    assert_one_warning(recorders[1].output(), f'not recording {OWN_TOPIC}')
 
-    replayed = listener_factory({'/replay/state': HydraulicState})
-    player = start_player(own, tmp_path / 'player.log', topics=[OWN_TOPIC],
-                          remap=[f'{OWN_TOPIC}:=/replay/state'])
-    try:
-        received = replayed.received['/replay/state']
-        replayed.spin_while(lambda: len(received) < OWN_COUNT, 30.0)
-        assert player.wait(10.0) == 0, player.output()
-    finally:
-        player.stop()
+    received, _ = played(listener_factory, own, OWN_TOPIC, HydraulicState,
+                         tmp_path / 'player.log', topics=[OWN_TOPIC])
     assert [data for _, data in received] == recorded
-
-    notes = listener_factory({'/replay/note': String})
-    player = start_player(own, tmp_path / 'unaware_player.log', env=env_without_our_messages(),
-                          remap=[f'{TEXT_TOPIC}:=/replay/note'])
-    try:
-        received = notes.received['/replay/note']
-        notes.spin_while(lambda: len(received) < OWN_COUNT, 30.0)
-        assert player.wait(10.0) == 0, player.output()
-    finally:
-        player.stop()
+    received, output = played(listener_factory, own, TEXT_TOPIC, String,
+                              tmp_path / 'unaware_player.log', env=env_without_our_messages())
     assert len(received) == OWN_COUNT
-    skipped = [line for line in player.output().splitlines()
-               if f'not playing {OWN_TOPIC}' in line]
-    assert len(skipped) == 1 and 'WARN' in skipped[0], player.output()
-    assert 'Traceback' not in player.output()
+    assert_one_warning(output, f'not playing {OWN_TOPIC}')
