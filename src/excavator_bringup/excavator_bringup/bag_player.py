@@ -4,7 +4,7 @@ Message k goes out at start + (stamp_k - stamp_0) / rate on the monotonic clock,
 do not accumulate. With publish_clock, /clock carries each message's bag stamp just before the
 message, so nodes with use_sim_time see the bag's time. Publishers offer what the recording's
 publishers offered (reliable, transient local) so latched topics stay latched; a topic whose
-type is not installed here is skipped with one warning. SIGINT and
+type is not installed here is skipped with one warning (none left to play is an error). SIGINT and
 SIGTERM stop it as they stop every node (``StopFlag``: the first ends the playing, more change
 nothing) with exit code 0.
 """
@@ -21,6 +21,7 @@ from excavator_ros_common.parameters import declare_read_only, float_range
 from excavator_ros_common.topics import NAMESPACE
 from rcl_interfaces.msg import IntegerRange
 import rclpy
+from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -31,6 +32,8 @@ from rosgraph_msgs.msg import Clock
 
 CLOCK_TOPIC = '/clock'
 MAX_SLEEP_S = 0.05
+# How long the player waits at its end for reliable subscribers to acknowledge the last messages.
+ACK_TIMEOUT_S = 2.0
 
 
 class PlayerParameterError(ValueError):
@@ -75,17 +78,21 @@ class BagPlayer(Node):
             raise PlayerParameterError(
                 f'topics: {missing} not in the bag (it has {sorted(self._bag.topics)})')
         renames = _parse_remap(remap)
-        self._outputs = {}
+        self._outputs, skipped = {}, []
         for topic in selected:
             record = self._bag.topics[topic]
             try:
                 message_type = import_message(record.type_name)
             except UnknownMessageType as error:
-                self.get_logger().warning(f'not playing {topic} [{record.type_name}]: {error}')
+                skipped.append(f'{topic} [{record.type_name}]: {error}')
                 continue
             qos = adapted_qos([to_rclpy_qos(q) for q in record.offered_qos], depth)
             self._outputs[topic] = self.create_publisher(message_type, renames.get(topic, topic),
                                                          qos)
+        if skipped and not self._outputs:
+            raise PlayerParameterError(f'nothing to play: {"; ".join(skipped)}')
+        for reason in skipped:
+            self.get_logger().warning(f'not playing {reason}')
         self._selected = list(self._outputs)
         self._clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, depth)
 
@@ -142,7 +149,11 @@ class BagPlayer(Node):
         return False
 
     def close(self) -> None:
-        """Release the bag's files."""
+        """Let reliable subscribers acknowledge what was played (bounded), release the bag."""
+        deadline = time.monotonic() + ACK_TIMEOUT_S
+        for publisher in self._outputs.values() if self.context.ok() else ():
+            left_s = max(0.0, deadline - time.monotonic())
+            publisher.wait_for_all_acked(Duration(nanoseconds=int(left_s * 1e9)))
         self._bag.close()
 
 
