@@ -50,4 +50,4 @@ def test_no_setpoint_is_lost_at_1_khz_through_all_three_nodes(launch, test_node)
         assert set(box.values()) <= {1}
     assert set(setpoints) == plan, f'{expected - len(setpoints)} setpoints missed the test node'
     for topic, box in outputs.items():
-        assert set(box) == plan, topic
+        assert set(box) == plan, f'{topic}: {len(plan - set(box))} of {expected} stamps missed'
