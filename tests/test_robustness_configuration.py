@@ -8,15 +8,17 @@ from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray
 from excavator_description import load_machine
 from excavator_dynamics.core.pipeline import DynamicsChain
+from excavator_msgs.msg import HydraulicRatings
 import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from robustness_support import values_of
 from sensor_msgs.msg import JointState
 from test_hydraulics_topics import (
     _assert_equal_to_core, _expected, _joint_state, _ns, _subscribe_outputs, CYLINDERS, JOINTS,
-    STATE_TOPIC)
+    RATINGS_TOPIC, STATE_TOPIC)
 from topic_support import wait_for
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -159,7 +161,10 @@ def test_dynamics_keeps_its_last_good_machine_when_a_change_is_refused(dynamics,
 
 
 def test_hydraulics_keeps_its_last_good_machine_when_a_change_is_refused(launch, test_node):
-    received = _subscribe_outputs(test_node)
+    """Refused changes leave its answers and ratings alone; a taken one changes both."""
+    received, ratings = _subscribe_outputs(test_node), []
+    test_node.create_subscription(HydraulicRatings, RATINGS_TOPIC, ratings.append, QoSProfile(
+        depth=10, durability=DurabilityPolicy.TRANSIENT_LOCAL))
     torque_pub = test_node.create_publisher(JointState, '/excavator/joint_torques', 100)
     cylinder_pub = test_node.create_publisher(JointState, '/excavator/cylinders', 100)
     node = launch('excavator_hydraulics', 'hydraulics_node')
@@ -190,10 +195,15 @@ def test_hydraulics_keeps_its_last_good_machine_when_a_change_is_refused(launch,
         result = _set(test_node, 'hydraulics_node', name, value)
         assert not result.successful and named in result.reason, result.reason
     answered_as(1, load_machine())
+    supply_pa = load_machine().hydraulics.supply_pressure_pa
+    assert wait_for(lambda: ratings, 5.0)
+    assert [r.supply_pressure_pa for r in ratings] == [supply_pa]
     # A supply within the 16 MPa relief setting (one above it is refused as incoherent).
     assert _set(test_node, 'hydraulics_node', 'machine.hydraulics.supply_pressure_pa',
                 15.5e6).successful
     answered_as(2, load_machine(overrides={'hydraulics.supply_pressure_pa': 15.5e6}))
+    assert wait_for(lambda: len(ratings) == 2, 5.0), [r.supply_pressure_pa for r in ratings]
+    assert [r.supply_pressure_pa for r in ratings] == [supply_pa, 15.5e6]
     margins = {m.header.stamp.sec: m.fed_pressure_margin[0] for m in received}
     assert abs(margins[2] - margins[1]) > 1e-3, 'the change must make a difference'
     assert node.poll() is None
