@@ -4,7 +4,6 @@ import json
 from pathlib import Path
 import subprocess
 
-from excavator_bringup import bag_types
 from excavator_bringup.bag_io import BagReader, BagWriter, type_definition
 from excavator_bringup.bag_setpoints import decode_setpoints, SETPOINT_TYPE
 from excavator_bringup.cdr import layout
@@ -255,7 +254,8 @@ def test_output_bag_holds_every_message_the_nodes_publish_and_nothing_outside_di
         types = {topic: record.type_name for topic, record in bag.topics.items()}
         decoded = {}
         for topic, type_name, log_ns, data in bag.messages():
-            decoded.setdefault(topic, []).append((log_ns, TYPESTORE.deserialize_cdr(data, type_name)))
+            decoded.setdefault(topic, []).append((log_ns, TYPESTORE.deserialize_cdr(
+                data, type_name)))
     outputs = ['/excavator/joint_torques', '/excavator/joint_states', '/excavator/soil_force',
                '/excavator/soil_state', '/excavator/cylinders', '/excavator/hydraulic_state']
     assert sorted(counts) == sorted(outputs + [SETPOINT_TOPIC, '/excavator/hydraulic_ratings'])
@@ -380,7 +380,8 @@ def test_without_our_messages_installed_their_topics_are_left_out_with_one_warni
     assert 'Traceback' not in result.stderr
     with BagReader(tmp_path / 'out' / 'bag') as bag:
         assert '/excavator/joint_torques' in bag.topics
-        assert not any(topic.startswith('/excavator/hydraulic_') for topic in bag.topics)
+        assert not any(topic.startswith(('/excavator/hydraulic_', '/excavator/soil_state'))
+                       for topic in bag.topics)
 
 
 def test_an_existing_output_bag_is_refused_and_left_alone(tmp_path):

@@ -2,7 +2,7 @@
 
 Each output is serialized for all its samples at once (:mod:`excavator_bringup.cdr`) and logged
 at its setpoint's receive time, in the order the nodes publish. Without excavator_msgs
-installed, hydraulics_node's outputs are left out with one warning.
+installed, the outputs of its types are left out with one warning.
 """
 
 import logging
@@ -61,12 +61,16 @@ def _hydraulic_ratings(machine: Machine) -> tuple[bytes, int]:
     return data, len(data)
 
 
-def _hydraulics_outputs(machine: Machine, result: Replay) -> dict:
-    """Return hydraulics_node's outputs as serialized_outputs' items (before the namespace)."""
+def _own_type_outputs(machine: Machine, result: Replay) -> dict:
+    """Return the outputs of excavator_msgs types as serialized_outputs' items (no namespace)."""
     setpoints, answered = result.setpoints, result.hydraulics_answered
     # Published once, before any setpoint: logged with the first.
     first = np.arange(setpoints.log_ns.size) == 0
     return {
+        SOIL_STATE_TOPIC: (SOIL_STATE, result.answered, *_rows(
+            stamped_layout(SOIL_STATE, payload_frame(machine)), setpoints, result.answered,
+            **{path: values[result.answered] for path, values in
+               soil_state_values(result.dynamics.soil).items()})),
         HYDRAULIC_RATINGS_TOPIC: (HYDRAULIC_RATINGS, first, *_hydraulic_ratings(machine)),
         HYDRAULIC_STATE_TOPIC: (HYDRAULIC_STATE, answered, *_rows(
             hydraulic_state_layout(machine, result.hydraulics), setpoints, answered,
@@ -103,19 +107,15 @@ def serialized_outputs(machine: Machine, result: Replay, namespace=DEFAULT_NAMES
             stamped_layout(WRENCH, BASE_FRAME), setpoints, answered,
             **{'wrench.force.x': force_x, 'wrench.force.y': force_y,
                'wrench.force.z': force_z})),
-        SOIL_STATE_TOPIC: (SOIL_STATE, answered, *_rows(
-            stamped_layout(SOIL_STATE, payload_frame(machine)), setpoints, answered,
-            **{path: values[answered] for path, values in
-               soil_state_values(dynamics.soil).items()})),
         CYLINDER_TOPIC: (JOINT_STATE, published, *_joint_states(
             list(machine.cylinder_names), setpoints, published, cylinders.length_m,
             cylinders.velocity_m_s, cylinders.force_n)),
     }
     try:
-        outputs.update(_hydraulics_outputs(machine, result))
+        outputs.update(_own_type_outputs(machine, result))
     except UnknownTypeError as error:  # excavator_msgs is not installed here
         logging.getLogger('offline_replay').warning(
-            f'offline_replay: not writing hydraulics_node outputs: {error}')
+            f'offline_replay: not writing the excavator_msgs outputs: {error}')
     return {qualified(topic, namespace): (type_name, data, size, np.flatnonzero(where))
             for topic, (type_name, where, data, size) in outputs.items()}
 

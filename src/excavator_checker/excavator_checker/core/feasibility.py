@@ -18,8 +18,8 @@ from excavator_dynamics.core.setpoints import SetpointLimits
 from excavator_hydraulics.core.cycle import CycleInputs
 from excavator_hydraulics.core.hydraulics import (
     CycleSummary, evaluate_cycle, flow_demand_ratio, HydraulicModel, HydraulicState, summarize)
-from excavator_hydraulics.core.sizing import rating_excesses, shortest_feasible_time_s
 from excavator_hydraulics.core.outputs import sample_totals
+from excavator_hydraulics.core.sizing import rating_excesses, shortest_feasible_time_s
 from excavator_trajectory.core.quintic import JointSamples
 import numpy as np
 
