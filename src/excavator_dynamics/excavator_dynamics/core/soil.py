@@ -42,18 +42,13 @@ import math
 
 from excavator_description.model import Machine, Soil
 from excavator_description.urdf import plane_to_base
-from excavator_dynamics.core.kinematics import tip_state
+from excavator_dynamics.core.kinematics import tip_sample, tip_state
 import numpy as np
 
 # Numerical guards, not machine values: a tip slower than this is at rest; angles are kept this
 # far inside the open intervals where the wedge mechanism exists.
 REST_SPEED_M_S = 1e-9
 ANGLE_MARGIN_RAD = 1e-6
-# The failure-angle search: grid points bracketing the minimum, then parabolic refinements,
-# each with the spacing divided by PARABOLIC_SHRINK.
-FAILURE_GRID_POINTS = 33
-PARABOLIC_STEPS = 3
-PARABOLIC_SHRINK = 8.0
 # Mobilisation 1 - exp(-MOBILISATION_RATE x / (k d)) reaches 95 % (1 - e^-3) at x = k d.
 MOBILISATION_RATE = 3.0
 
@@ -91,6 +86,21 @@ class SoilForce:
     payload_inertia_kg_m2: np.ndarray
     payload_centroid_m: np.ndarray
 
+    @classmethod
+    def of_sample(cls, values, beyond_blade: bool) -> 'SoilForce':
+        """Return one sample's fields as arrays of one sample, from :meth:`SoilCutter.sample`.
+
+        ``values`` are the float fields in order, the 2-vectors in two rows each (SAMPLE_*
+        below); the fields are views of one array, so the whole costs two allocations.
+        """
+        column = np.array(values)[:, None]
+        return cls(*column[:8], np.array((beyond_blade,)), *column[8:13],
+                   column[SAMPLE_TIP_FORCE], column[15], column[16], column[17:19])
+
+
+# Rows of a sample's float fields (SoilForce's order without beyond_blade): those the torques use.
+SAMPLE_TIP_FORCE, SAMPLE_PAYLOAD_MASS, SAMPLE_PAYLOAD_INERTIA = slice(13, 15), 15, 16
+
 
 # excavator_msgs/SoilState's number fields and the SoilForce arrays they carry.
 SOIL_STATE_FIELDS = {
@@ -119,27 +129,53 @@ def critical_rake_angle(soil: Soil) -> float:
     return 0.5 * (math.pi - delta - math.asin(math.sin(delta) / math.sin(phi)))
 
 
-def wedge_force(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad):
+class _Floats:
+    """The numpy functions the wedge uses, on one sample's plain floats (the node's path).
+
+    A negative root is NaN, as in numpy, not an exception.
+    """
+
+    tan, sin, cos, arctan2, minimum, maximum = (math.tan, math.sin, math.cos, math.atan2, min,
+                                                max)
+
+    @staticmethod
+    def sqrt(value: float) -> float:
+        return math.sqrt(value) if value >= 0.0 else math.nan
+
+
+def _wedge_terms(soil: Soil, gravity_m_s2, depth, width_m, volume, rake, xp):
+    """Return the terms of alpha, depth and load alone, shared by P and its minimum.
+
+    They are cot alpha, cos and sin (alpha + delta), the wedge's weight W, the retained weight
+    Q, the cohesion c w d and the adhesion c_a w d.
+    """
+    delta = soil.soil_tool_friction_angle_rad
+    weight = soil.density_kg_m3 * gravity_m_s2
+    return (1.0 / xp.tan(rake), xp.cos(rake + delta), xp.sin(rake + delta),
+            weight * 0.5 * depth ** 2 * width_m, weight * volume,
+            soil.cohesion_pa * width_m * depth, soil.adhesion_pa * width_m * depth)
+
+
+def _as_arrays(xp, *values):
+    """Return the values as float arrays for numpy, unchanged for plain floats."""
+    return values if xp is _Floats else tuple(np.asarray(v, dtype=float) for v in values)
+
+
+def wedge_force(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad, xp=np):
     """Return P(beta) (N) of the wedge's force balance for fixed samples.
 
     ``volume_m3`` is the retained soil bearing on the wedge; its weight is a load beside the
-    wedge's own (factor 1/D). Terms of alpha alone are computed once here, so the failure-angle
-    search evaluates only the beta terms.
+    wedge's own (factor 1/D). Terms of alpha alone are computed once here, so P is evaluated
+    for each beta on the beta terms only. ``xp=_Floats`` evaluates one sample in plain floats.
     """
-    phi, delta = soil.friction_angle_rad, soil.soil_tool_friction_angle_rad
-    rake = np.asarray(rake_rad, dtype=float)
-    depth = np.asarray(depth_m, dtype=float)
-    cot_alpha = 1.0 / np.tan(rake)
-    cos_tool, sin_tool = np.cos(rake + delta), np.sin(rake + delta)
-    weight = soil.density_kg_m3 * gravity_m_s2
-    wedge_load = weight * 0.5 * depth ** 2 * width_m
-    surcharge = weight * np.asarray(volume_m3, dtype=float)
-    cohesion = soil.cohesion_pa * width_m * depth
-    adhesion = soil.adhesion_pa * width_m * depth
+    phi = soil.friction_angle_rad
+    depth, volume, rake = _as_arrays(xp, depth_m, volume_m3, rake_rad)
+    cot_alpha, cos_tool, sin_tool, wedge_load, surcharge, cohesion, adhesion = _wedge_terms(
+        soil, gravity_m_s2, depth, width_m, volume, rake, xp)
 
     def force(failure_rad):
-        cot_beta = 1.0 / np.tan(failure_rad)
-        cot_shear = 1.0 / np.tan(failure_rad + phi)
+        cot_beta = 1.0 / xp.tan(failure_rad)
+        cot_shear = 1.0 / xp.tan(failure_rad + phi)
         return ((wedge_load * (cot_alpha + cot_beta) + surcharge
                  + cohesion * (1.0 + cot_beta * cot_shear)
                  + adhesion * (1.0 - cot_alpha * cot_shear)) / (cos_tool + sin_tool * cot_shear))
@@ -152,45 +188,54 @@ def earthmoving_force(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rak
     return wedge_force(soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad)(failure_rad)
 
 
-def failure_angle_bounds(soil: Soil, rake_rad):
+def failure_angle_bounds(soil: Soil, rake_rad, xp=np):
     """Open interval of beta where the wedge closes: 0 < beta, alpha+delta+beta+phi < pi."""
-    upper = np.minimum(0.5 * math.pi, math.pi - np.asarray(rake_rad, dtype=float)
-                       - soil.soil_tool_friction_angle_rad - soil.friction_angle_rad)
+    rake, = _as_arrays(xp, rake_rad)
+    upper = xp.minimum(0.5 * math.pi, math.pi - rake - soil.soil_tool_friction_angle_rad
+                       - soil.friction_angle_rad)
     return ANGLE_MARGIN_RAD, upper - ANGLE_MARGIN_RAD
 
 
-def passive_failure(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad):
+def least_failure_angle(soil: Soil, terms, xp=np):
+    """Return the beta at which P is least, unbounded, in closed form (docs/soil_model.md).
+
+    With u = cot beta and k = cot phi, cot(beta + phi) = (k u - 1) / (u + k), so P = N(u) /
+    (d1 (u - u_c)): N quadratic in u, u_c the cotangent where the wedge stops closing (D = 0).
+    With v = u - u_c, P d1 = n2 v + N'(u_c) + N(u_c) / v is least at v = sqrt(N(u_c) / n2).
+    ``terms`` are :func:`_wedge_terms`.
+    """
+    cot_alpha, cos_tool, sin_tool, wedge_load, surcharge, cohesion, adhesion = terms
+    k = 1.0 / math.tan(soil.friction_angle_rad)
+    base = wedge_load * cot_alpha + surcharge + cohesion + adhesion
+    quadratic = wedge_load + cohesion * k
+    linear = base + wedge_load * k - cohesion - adhesion * cot_alpha * k
+    constant = base * k + adhesion * cot_alpha
+    closing = (sin_tool - cos_tool * k) / (cos_tool + sin_tool * k)
+    at_closing = (quadratic * closing + linear) * closing + constant
+    return xp.arctan2(1.0, closing + xp.sqrt(at_closing / quadratic))
+
+
+def passive_failure(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad, xp=np):
     """Minimise P over the failure-plane angle for every sample at once: return (P_n, beta_rad).
 
-    A grid over the admissible interval brackets the minimum, then successive parabolic steps
-    with shrinking spacing refine it. scipy's minimisers are scalar, one call per sample; this
-    one takes a whole cut at once. P is within 1e-10 of a tight bounded Brent search, beta within
-    about 1e-6 rad (P is flat at its minimum).
+    P is unimodal in beta (:func:`least_failure_angle`), so the admissible interval's least P
+    is at the unbounded minimum clamped to it. ``xp=_Floats`` computes one sample in floats
+    with the same expressions (:func:`passive_failure_sample`).
     """
-    scalar = all(np.ndim(a) == 0 for a in (depth_m, volume_m3, rake_rad))
-    depth, volume, rake = (a.astype(float).reshape(-1, 1) for a in np.broadcast_arrays(
-        np.asarray(depth_m), np.asarray(volume_m3), np.asarray(rake_rad)))
-    low, high = failure_angle_bounds(soil, rake)
-    force = wedge_force(soil, gravity_m_s2, depth, width_m, volume, rake)
-    step = (high - low) / (FAILURE_GRID_POINTS - 1)
-    grid = low + step * np.arange(FAILURE_GRID_POINTS)
-    beta = np.take_along_axis(grid, np.argmin(force(grid), axis=1)[:, None], axis=1)
-    offsets = np.array([-1.0, 0.0, 1.0])
-    for _ in range(PARABOLIC_STEPS):
-        trio = np.minimum(np.maximum(beta + step * offsets, low), high)
-        values = force(trio)
-        below, middle, above = values[:, :1], values[:, 1:2], values[:, 2:]
-        curvature = below - 2.0 * middle + above
-        # Where the three points are not convex the step is 0 (division by infinity).
-        shift = 0.5 * step * (below - above) / np.where(curvature > 0.0, curvature, np.inf)
-        beta = np.minimum(np.maximum(beta + np.minimum(np.maximum(shift, -step), step), low),
-                          high)
-        step = step / PARABOLIC_SHRINK
-    failure = beta[:, 0]
-    cutting_force = force(beta)[:, 0]
-    if scalar:
-        return float(cutting_force[0]), float(failure[0])
+    depth, volume, rake = _as_arrays(xp, depth_m, volume_m3, rake_rad)
+    terms = _wedge_terms(soil, gravity_m_s2, depth, width_m, volume, rake, xp)
+    low, high = failure_angle_bounds(soil, rake, xp)
+    failure = xp.minimum(xp.maximum(least_failure_angle(soil, terms, xp), low), high)
+    cutting_force = wedge_force(soil, gravity_m_s2, depth, width_m, volume, rake, xp)(failure)
+    if xp is np and np.ndim(cutting_force) == 0:
+        return float(cutting_force), float(failure)
     return cutting_force, failure
+
+
+def passive_failure_sample(soil: Soil, gravity_m_s2, depth_m: float, width_m: float,
+                           volume_m3: float, rake_rad: float):
+    """One sample of :func:`passive_failure` in plain floats: (P_n, beta_rad), the same numbers."""
+    return passive_failure(soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad, _Floats)
 
 
 def cutting_depth(machine: Machine, tip_position_m) -> np.ndarray:
@@ -306,7 +351,7 @@ def soil_forces(machine: Machine, joint_angles_rad, joint_rates_rad_s) -> SoilFo
 
 
 class SoilCutter:
-    """Per-sample soil force for a node: the same math as :func:`soil_forces`, one sample a call.
+    """Per-sample soil force for a node: :func:`soil_forces`' math, one sample a call in floats.
 
     Holds only the previous tip position and depth, the retained volume and the soil path;
     ``reset`` empties the bucket for a new cut.
@@ -314,6 +359,11 @@ class SoilCutter:
 
     def __init__(self, machine: Machine):
         self.machine = machine
+        self._links_m = tuple(float(link.length_m) for link in machine.links)
+        self._foot_m = tuple(float(v) for v in machine.boom_foot_offset_m)
+        self._critical_rake_rad = critical_rake_angle(machine.soil)
+        self._gyration_m2 = payload_radius_of_gyration_m(machine) ** 2
+        self._centroid_m = tuple(float(v) for v in machine.links[-1].centroid_m)
         self.reset()
 
     def reset(self) -> None:
@@ -324,14 +374,53 @@ class SoilCutter:
 
     def step(self, joint_angles_rad, joint_rates_rad_s) -> SoilForce:
         """Advance the cut to this setpoint (3,) and return its force (arrays of one sample)."""
-        tip = tip_state(self.machine, joint_angles_rad, joint_rates_rad_s)
-        depth = cutting_depth(self.machine, tip.position_m)
+        return SoilForce.of_sample(*self.sample(joint_angles_rad, joint_rates_rad_s))
+
+    def sample(self, joint_angles_rad, joint_rates_rad_s) -> tuple:
+        """Advance the cut to this setpoint (floats): the float fields and beyond_blade."""
+        position, velocity, chord = tip_sample(self._links_m, self._foot_m, joint_angles_rad,
+                                               joint_rates_rad_s)
+        depth = max(self.machine.ground_surface_height_m - position[1], 0.0)
         if self._previous is not None:
-            position, previous_depth = self._previous
-            volume, path = cut_progress(
-                self.machine, np.hstack([position, tip.position_m]),
-                np.concatenate([previous_depth, depth]), self.volume_m3, self.soil_path_m)
-            self.volume_m3, self.soil_path_m = float(volume[-1]), float(path[-1])
-        self._previous = (tip.position_m, depth)
-        return tip_forces(self.machine, tip.position_m, tip.velocity_m_s,
-                          tip.bucket_chord_angle_rad, self.volume_m3, self.soil_path_m)
+            self._advance(position, depth)
+        self._previous = (position, depth)
+        return self._sample(depth, velocity, chord)
+
+    def _advance(self, position, depth) -> None:
+        """:func:`cut_progress` over the step from the previous sample to this one."""
+        (x, y), previous_depth = self._previous
+        path = math.hypot(position[0] - x, position[1] - y)
+        swept = 0.5 * (depth + previous_depth) * path * self.machine.bucket_width_m
+        self.volume_m3 = min(self.volume_m3 + swept, self.machine.bucket_heaped_capacity_m3)
+        self.soil_path_m = self.soil_path_m + (path if depth > 0.0 else 0.0)
+
+    def _sample(self, depth, velocity, chord):
+        """:func:`tip_forces` of one sample in plain floats (see :meth:`SoilForce.of_sample`)."""
+        machine, soil, volume = self.machine, self.machine.soil, self.volume_m3
+        width, delta = machine.bucket_width_m, soil.soil_tool_friction_angle_rad
+        cutting = depth > 0.0 and math.hypot(*velocity) > REST_SPEED_M_S
+        side = -1.0 if velocity[0] < 0.0 else 1.0
+        blade = min(max(math.atan2(math.sin(chord), -side * math.cos(chord)), ANGLE_MARGIN_RAD),
+                    math.pi - ANGLE_MARGIN_RAD)
+        share = min(depth / (self._links_m[-1] * math.sin(blade)), 1.0) if depth > 0.0 else 0.0
+        rake = min(blade, self._critical_rake_rad)
+        force = cutting_term = mobilised = 0.0
+        failure = math.nan
+        if cutting:
+            mobilised = -math.expm1(-MOBILISATION_RATE * self.soil_path_m
+                                    / (soil.passive_mobilisation_ratio * depth))
+            args = (soil, machine.gravity_m_s2, depth, width)
+            force, failure = passive_failure_sample(*args, share * volume, rake)
+            cutting_term = wedge_force(*args, 0.0, rake, _Floats)(failure)
+        force, cutting_term = force * mobilised, cutting_term * mobilised
+        normal_force = force * math.cos(delta)
+        adhesion = soil.adhesion_pa * width * depth / math.sin(rake)
+        tangential_force = force * math.sin(delta) + adhesion * mobilised
+        cos_rake, sin_rake = math.cos(rake), math.sin(rake)
+        tip_force = (-normal_force * (side * sin_rake) + tangential_force * (-side * cos_rake),
+                     -normal_force * cos_rake + tangential_force * sin_rake)
+        payload = soil.density_kg_m3 * volume * (1.0 - share)
+        return (depth, volume, self.soil_path_m, blade if cutting else math.nan,
+                rake if cutting else math.nan, failure, share, mobilised, force, cutting_term,
+                force - cutting_term, normal_force, tangential_force, *tip_force, payload,
+                payload * self._gyration_m2, *self._centroid_m), cutting and share >= 1.0
