@@ -10,6 +10,7 @@ joints and of cylinders per joint.
 """
 
 from dataclasses import dataclass
+import math
 
 from excavator_description.model import Machine, MachineDescriptionError, TRIANGLE
 import numpy as np
@@ -109,6 +110,75 @@ def cylinder_kinematics(machine: Machine, joint_angles_rad) -> CylinderKinematic
         lengths.append(length)
         derivatives.append(derivative)
     return CylinderKinematics(np.stack(lengths), np.stack(derivatives))
+
+
+class LinkageSample:
+    """:func:`cylinder_kinematics` of one sample in plain floats, for a node's per-message path.
+
+    Built once per machine (pins and lengths as floats); the same expressions in the same
+    order as the vectorized functions, so the numbers are the same.
+    """
+
+    def __init__(self, machine: Machine):
+        def pair(point):
+            return None if point is None else (float(point[0]), float(point[1]))
+        self._cylinders = tuple(
+            (int(index), cylinder.linkage == TRIANGLE, pair(joint_origin_m(machine, index)),
+             pair(cylinder.base_pin_m), pair(cylinder.rod_pin_m))
+            for cylinder, index in zip(machine.cylinders, machine.cylinder_joint_index))
+        linkage = machine.bucket_linkage
+        self._four_bar = (pair(joint_origin_m(machine, four_bar_joint_index(machine))),
+                          pair(linkage.bucket_pin_m), pair(linkage.rocker_pivot_m),
+                          float(linkage.rocker_length_m), float(linkage.coupler_length_m))
+
+    def lengths(self, joint_angles_rad) -> tuple[list, list]:
+        """Return the pin-to-pin length (m) and dL/dtheta (m/rad) of each cylinder, as lists."""
+        lengths, derivatives = [], []
+        for index, triangle, origin, base, rod in self._cylinders:
+            angle = joint_angles_rad[index]
+            if triangle:
+                offset = _rotated(angle, rod)
+                chord_x = origin[0] + offset[0] - base[0]
+                chord_y = origin[1] + offset[1] - base[1]
+                velocity = (-offset[1], offset[0])
+            else:
+                joint, velocity = self._coupler_joint(angle)
+                chord_x, chord_y = joint[0] - base[0], joint[1] - base[1]
+            length = math.hypot(chord_x, chord_y)
+            lengths.append(length)
+            derivatives.append(_ratio(chord_x * velocity[0] + chord_y * velocity[1], length))
+        return lengths, derivatives
+
+    def _coupler_joint(self, angle):
+        """:func:`bucket_coupler_joint` of one angle: J and dJ/dtheta as pairs."""
+        origin, pin, pivot, r_k, r_c = self._four_bar
+        offset = _rotated(angle, pin)
+        pin_x, pin_y = origin[0] + offset[0], origin[1] + offset[1]
+        span_x, span_y = pin_x - pivot[0], pin_y - pivot[1]
+        distance = math.hypot(span_x, span_y)
+        along = _ratio(distance ** 2 + r_k ** 2 - r_c ** 2, 2.0 * distance)
+        square = r_k ** 2 - along ** 2
+        height = math.sqrt(square) if square >= 0.0 else math.nan
+        unit_x, unit_y = _ratio(span_x, distance), _ratio(span_y, distance)
+        joint_x = pivot[0] + unit_x * along + BUCKET_LINKAGE_BRANCH * -unit_y * height
+        joint_y = pivot[1] + unit_y * along + BUCKET_LINKAGE_BRANCH * unit_x * height
+        pivot_x, pivot_y = joint_x - pivot[0], joint_y - pivot[1]
+        to_pin_x, to_pin_y = joint_x - pin_x, joint_y - pin_y
+        rhs = to_pin_x * -offset[1] + to_pin_y * offset[0]
+        determinant = pivot_x * to_pin_y - pivot_y * to_pin_x
+        return (joint_x, joint_y), (_ratio(-pivot_y * rhs, determinant),
+                                    _ratio(pivot_x * rhs, determinant))
+
+
+def _rotated(angle: float, point) -> tuple:
+    """:func:`_rotate` of one angle, in floats."""
+    c, s = math.cos(angle), math.sin(angle)
+    return (c * point[0] - s * point[1], s * point[0] + c * point[1])
+
+
+def _ratio(numerator: float, denominator: float) -> float:
+    """Return numerator / denominator, NaN for a zero denominator (a linkage that is open)."""
+    return numerator / denominator if denominator else math.nan
 
 
 def joint_range_samples(machine: Machine, count: int = 201) -> np.ndarray:

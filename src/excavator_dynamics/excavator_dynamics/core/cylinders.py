@@ -11,8 +11,9 @@ them on /diagnostics and go on; :func:`check_sample` raises for a single sample 
 """
 
 from dataclasses import dataclass
+import math
 
-from excavator_description.linkage import cylinder_kinematics
+from excavator_description.linkage import cylinder_kinematics, LinkageSample
 from excavator_description.model import Machine
 import numpy as np
 
@@ -49,14 +50,14 @@ def cylinder_forces_n(machine: Machine, joint_torques_n_m, dlength_dangle_m_rad)
     sum_i F_i dL_i/dtheta = tau_j, then gives p_j = tau_j / sum_i A_i |dL_i/dtheta|.
     """
     joint = machine.cylinder_joint_index
-    on_joint = (joint == np.arange(len(machine.joints))[:, None]).astype(float)  # (joints, cyl.)
+    on_joint = joint[:, None] == np.arange(len(machine.joints))[:, None, None]  # (joints, cyl., 1)
     torque = np.asarray(joint_torques_n_m, dtype=float)[joint]
     derivative = np.asarray(dlength_dangle_m_rad, dtype=float)
     cap = np.array([c.cap_area_m2 for c in machine.cylinders])[:, None]
     annulus = np.array([c.annulus_area_m2 for c in machine.cylinders])[:, None]
     area = np.where(torque * derivative >= 0.0, cap, annulus)
     with np.errstate(divide='ignore', invalid='ignore'):
-        pressure = torque / (on_joint @ (area * np.abs(derivative)))[joint]
+        pressure = torque / np.where(on_joint, area * np.abs(derivative), 0.0).sum(axis=1)[joint]
         return pressure * area * np.sign(derivative)
 
 
@@ -75,6 +76,45 @@ def cylinder_states(machine: Machine, joint_angles_rad, joint_rates_rad_s,
     force = np.where(singular, np.nan, cylinder_forces_n(machine, torque, derivative))
     return CylinderStates(length, derivative * qd[machine.cylinder_joint_index], force, within,
                           singular)
+
+
+class CylinderSample:
+    """:func:`cylinder_states` of one sample in plain floats: the node's per-message path.
+
+    Built once per machine; the same rules in the same order, so the numbers are the same.
+    """
+
+    def __init__(self, machine: Machine):
+        self._linkage = LinkageSample(machine)
+        self._joint = tuple(int(k) for k in machine.cylinder_joint_index)
+        self._areas = tuple((c.cap_area_m2, c.annulus_area_m2) for c in machine.cylinders)
+        self._stroke = tuple((c.retracted_length_m - STROKE_TOLERANCE_M,
+                              c.extended_length_m + STROKE_TOLERANCE_M) for c in machine.cylinders)
+        self._joints = len(machine.joints)
+
+    def states(self, joint_angles_rad, joint_rates_rad_s, joint_torques_n_m) -> CylinderStates:
+        """Return the CylinderStates (arrays (cylinders, 1)) of one setpoint's floats."""
+        lengths, derivatives = self._linkage.lengths(joint_angles_rad)
+        torques = [joint_torques_n_m[k] for k in self._joint]
+        areas = [cap if torque * derivative >= 0.0 else annulus for torque, derivative,
+                 (cap, annulus) in zip(torques, derivatives, self._areas)]
+        # cylinder_forces_n: the cylinders on one joint share its pressure.
+        loads = [0.0] * self._joints
+        for k, area, derivative in zip(self._joint, areas, derivatives):
+            loads[k] += area * abs(derivative)
+        speeds, forces, flags = [], [], []
+        for k, torque, area, length, derivative, (low, high) in zip(
+                self._joint, torques, areas, lengths, derivatives, self._stroke):
+            singular = not abs(derivative) >= SINGULAR_DERIVATIVE_M_RAD
+            speeds.append(derivative * joint_rates_rad_s[k])
+            forces.append(math.nan if singular
+                          else torque / loads[k] * area * math.copysign(1.0, derivative))
+            flags.append(low <= length <= high)
+            flags.append(singular)
+        count = len(lengths)
+        values = np.array(lengths + speeds + forces).reshape(3, count, 1)
+        flags = np.array(flags).reshape(count, 2, 1)
+        return CylinderStates(values[0], values[1], values[2], flags[:, 0], flags[:, 1])
 
 
 def publishable(states: CylinderStates) -> np.ndarray:
