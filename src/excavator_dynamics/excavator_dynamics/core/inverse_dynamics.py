@@ -79,10 +79,16 @@ class InverseDynamics:
 
     def torque_sample(self, q, qd, qdd, tip_force=None, payload_mass_kg=0.0,
                       payload_inertia_kg_m2=0.0) -> np.ndarray:
-        """Return the torques (3,) of one sample: the allocation-light path of the node."""
+        """Return the torques (3,) of one sample as an array (see :meth:`torque_floats`)."""
+        return np.array(self.torque_floats(q, qd, qdd, tip_force, payload_mass_kg,
+                                           payload_inertia_kg_m2))
+
+    def torque_floats(self, q, qd, qdd, tip_force=None, payload_mass_kg=0.0,
+                      payload_inertia_kg_m2=0.0) -> list:
+        """Return the torques of one sample as a list of floats: the node's path, no array."""
         tip = self._zero_tip if tip_force is None else tip_force
         parameters = with_payload(self.parameters, payload_mass_kg, payload_inertia_kg_m2)
-        return np.array(self._equations.torque_sample(q, qd, qdd, tip, parameters))
+        return self._equations.torque_sample(q, qd, qdd, tip, parameters)
 
     def moduli(self, q_rad) -> np.ndarray:
         """Return the MTF moduli r1..r18 (18, N) (Jacobian entries, see planar_chain_graph)."""

@@ -7,6 +7,7 @@ point where the soil force enters. Every function takes joint arrays of shape (j
 """
 
 from dataclasses import dataclass
+import math
 
 from excavator_description.model import Machine
 import numpy as np
@@ -69,3 +70,30 @@ def tip_state(machine: Machine, joint_angles_rad, joint_rates_rad_s) -> TipState
     chord = absolute_angles(q)[-1] + np.pi
     chord_angle = np.arctan2(np.sin(chord), np.cos(chord))
     return TipState(joint_positions(machine, q)[-1], velocity, chord_angle)
+
+
+def tip_sample(link_lengths_m, foot_m, joint_angles_rad, joint_rates_rad_s):
+    """One sample of :func:`tip_state` in plain floats: (x, y), (vx, vy), chord angle.
+
+    ``link_lengths_m`` and ``foot_m`` are :func:`link_lengths` and the boom foot as floats;
+    the sums run in tip_state's order, so the numbers are the same.
+    """
+    theta = 0.0
+    steps = []
+    for length, angle in zip(link_lengths_m, joint_angles_rad):
+        theta += angle
+        steps.append((length * math.cos(theta), length * math.sin(theta)))
+    reach_x, reach_y = steps[0]
+    for step_x, step_y in steps[1:]:
+        reach_x, reach_y = reach_x + step_x, reach_y + step_y
+    # Column j of the Jacobian is the sum of the perpendicular steps from link j to the tip.
+    tail_x = tail_y = velocity_x = velocity_y = 0.0
+    columns = []
+    for step_x, step_y in reversed(steps):
+        tail_x, tail_y = tail_x - step_y, tail_y + step_x
+        columns.append((tail_x, tail_y))
+    for (column_x, column_y), rate in zip(reversed(columns), joint_rates_rad_s):
+        velocity_x, velocity_y = velocity_x + column_x * rate, velocity_y + column_y * rate
+    chord = theta + math.pi
+    return ((foot_m[0] + reach_x, foot_m[1] + reach_y), (velocity_x, velocity_y),
+            math.atan2(math.sin(chord), math.cos(chord)))

@@ -1,16 +1,19 @@
 """The dynamics chain of one setpoint stream: soil force and payload, joint torques, cylinders.
 
 One object serves the node (``step``: one setpoint at a time, the soil's retained volume carried
-between calls) and offline tools (``evaluate``: a whole cut at once, vectorized); both run the
-same core functions, so the node's numbers equal the offline ones stamp by stamp.
+between calls) and offline tools (``evaluate``: a whole cut at once, vectorized). ``step`` runs
+each core's one-sample path in plain floats, the same expressions in the same order, so the
+node's numbers equal the offline ones stamp by stamp (the tests hold them to 1e-12).
 """
 
 from dataclasses import dataclass
 
 from excavator_description.model import Machine
-from excavator_dynamics.core.cylinders import cylinder_states, CylinderStates
+from excavator_dynamics.core.cylinders import cylinder_states, CylinderSample, CylinderStates
 from excavator_dynamics.core.inverse_dynamics import InverseDynamics
-from excavator_dynamics.core.soil import soil_forces, SoilCutter, SoilForce
+from excavator_dynamics.core.soil import (
+    SAMPLE_PAYLOAD_INERTIA, SAMPLE_PAYLOAD_MASS, SAMPLE_TIP_FORCE, soil_forces, SoilCutter,
+    SoilForce)
 import numpy as np
 
 
@@ -30,6 +33,7 @@ class DynamicsChain:
         self.machine = machine
         self._dynamics = InverseDynamics(machine)
         self._cutter = SoilCutter(machine)
+        self._cylinders = CylinderSample(machine)
 
     def reset(self) -> None:
         """Start a new cut: the bucket is empty again."""
@@ -45,11 +49,15 @@ class DynamicsChain:
         return DynamicsResult(torque, soil, cylinder_states(self.machine, q, qd, torque))
 
     def step(self, q_rad, qd_rad_s, qdd_rad_s2) -> DynamicsResult:
-        """One setpoint (3,), continuing the current cut."""
-        soil = self._cutter.step(q_rad, qd_rad_s)
-        torque = self._dynamics.torque_sample(q_rad, qd_rad_s, qdd_rad_s2,
-                                              soil.tip_force_n[:, 0],
-                                              float(soil.payload_mass_kg[0]),
-                                              float(soil.payload_inertia_kg_m2[0]))
-        return DynamicsResult(torque[:, None], soil,
-                              cylinder_states(self.machine, q_rad, qd_rad_s, torque))
+        """One setpoint (3,), continuing the current cut: the cores' one-sample paths in floats.
+
+        The same numbers as :meth:`evaluate` (the tests hold them to 1e-12), in tens of
+        microseconds instead of hundreds: no array until the result is assembled.
+        """
+        q, qd, qdd = (np.asarray(a, dtype=float).tolist() for a in (q_rad, qd_rad_s, qdd_rad_s2))
+        soil, beyond_blade = self._cutter.sample(q, qd)
+        torque = self._dynamics.torque_floats(q, qd, qdd, soil[SAMPLE_TIP_FORCE],
+                                              soil[SAMPLE_PAYLOAD_MASS],
+                                              soil[SAMPLE_PAYLOAD_INERTIA])
+        return DynamicsResult(np.array(torque)[:, None], SoilForce.of_sample(soil, beyond_blade),
+                              self._cylinders.states(q, qd, torque))

@@ -2,11 +2,12 @@
 
 ``HydraulicModel`` is the constant part taken from the machine once (areas precomputed, shaped
 (cylinders, 1) to broadcast over samples); :func:`evaluate` is the chain over (cylinders, N)
-arrays (torques and rates (joints, N)), and the node's 1 kHz path calls the same function on one
-sample's 1-D arrays, which it treats as (., 1) views.
+arrays (torques and rates (joints, N)), and :func:`evaluate_sample` its one-sample twin in plain
+floats for the node's 1 kHz path, with the same numbers and the same (., 1)-shaped result.
 """
 
 from dataclasses import dataclass, field, replace
+import math
 
 import numpy as np
 
@@ -40,6 +41,8 @@ class HydraulicModel:
     annulus_area_m2: np.ndarray = field(init=False, repr=False)
     orifice_area_m2: np.ndarray = field(init=False, repr=False)
     meter_out_ratio_column: np.ndarray = field(init=False, repr=False)
+    # Per cylinder (cap area, annulus area, port area, meter-out ratio) in floats: evaluate_sample.
+    cylinder_constants: tuple = field(init=False, repr=False)
 
     def __post_init__(self):
         for name in SIZE_FIELDS:
@@ -57,6 +60,10 @@ class HydraulicModel:
                            valves.orifice_area_m2(self.orifice_diameter_m).reshape(-1, 1))
         object.__setattr__(self, 'meter_out_ratio_column',
                            self.meter_out_area_ratio.reshape(-1, 1))
+        object.__setattr__(self, 'cylinder_constants', tuple(zip(*(
+            np.broadcast_to(a, self.cap_area_m2.shape)[:, 0].tolist()
+            for a in (self.cap_area_m2, self.annulus_area_m2, self.orifice_area_m2,
+                      self.meter_out_ratio_column)))))
 
     @classmethod
     def from_machine(cls, machine) -> 'HydraulicModel':
@@ -158,6 +165,45 @@ def evaluate(model: HydraulicModel, force_n, velocity_m_s, torque_n_m, rate_rad_
         total_cylinder_power_w=cylinder.sum(axis=0),
         total_flow_m3_s=demand.sum(axis=0),
     )
+
+
+def evaluate_sample(model: HydraulicModel, force_n, velocity_m_s, torque_n_m, rate_rad_s):
+    """Return :func:`evaluate` of one sample, computed in plain floats (the node's path).
+
+    Inputs are sequences of floats (lists, array.array); the same rules as the vectorized
+    modules, in the same order, so the numbers are the same (the tests hold them to 1e-12).
+    """
+    supply, tank = model.supply_pressure_pa, model.tank_pressure_pa
+    relief, vapour = model.relief_pressure_pa, model.vapour_pressure_pa
+    coefficient, density = model.discharge_coefficient, model.oil_density_kg_m3
+    rows, flags = [], []
+    total_power = total_flow = 0.0
+    for force, velocity, (cap, annulus, port, ratio) in zip(
+            force_n, velocity_m_s, model.cylinder_constants):
+        cap_side = velocity > 0.0 or (velocity == 0.0 and force >= 0.0)
+        fed, back = (cap, annulus) if cap_side else (annulus, cap)
+        drop = (force if cap_side else -force) / fed
+        weight_out = back ** 2 / ratio ** 2
+        share = ((supply - drop) * fed - tank * back) / (fed ** 3 + back * weight_out)
+        valve_drop = fed ** 2 * share
+        fed_pressure = supply - valve_drop
+        return_pressure = tank + weight_out * share
+        demand = fed * abs(velocity)
+        capacity = coefficient * port * math.sqrt(2.0 * max(valve_drop, 0.0) / density)
+        power = force * velocity
+        rows.append((fed, drop, fed_pressure, return_pressure, valve_drop, valve_drop / supply,
+                     (relief - return_pressure) / (relief - tank), demand, capacity,
+                     capacity - demand, power))
+        flags.append((cap_side, valve_drop <= 0.0, fed_pressure < vapour,
+                      return_pressure > relief))
+        total_power, total_flow = total_power + power, total_flow + demand
+    joint = [torque * rate for torque, rate in zip(torque_n_m, rate_rad_s)]
+    values = np.array(rows).T[:, :, None]
+    flags = np.array(flags).T[:, :, None]
+    totals = np.array((sum(joint), total_power, total_flow))
+    return HydraulicState(
+        flags[0], *values[:5], *values[5:10], flags[1], flags[2], flags[3],
+        np.array(joint)[:, None], values[10], totals[0:1], totals[1:2], totals[2:3])
 
 
 def evaluate_cycle(model: HydraulicModel, inputs: CycleInputs) -> HydraulicState:
