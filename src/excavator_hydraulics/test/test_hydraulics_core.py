@@ -5,7 +5,7 @@ from dataclasses import replace
 from excavator_description import load_machine
 from excavator_hydraulics.core import power, pressures, valves
 from excavator_hydraulics.core.hydraulics import (
-    evaluate, evaluate_cycle, HydraulicModel, summarize)
+    evaluate, evaluate_cycle, evaluate_sample, HydraulicModel, summarize)
 import numpy as np
 import pytest
 from scipy.optimize import brentq
@@ -172,6 +172,32 @@ def test_one_sample_path_matches_the_cycle(model):
                           cycle.torque_n_m[:, k], cycle.rate_rad_s[:, k])
         for name, values in vars(single).items():
             np.testing.assert_array_equal(values[..., 0], getattr(whole, name)[..., k], name)
+
+
+@pytest.mark.parametrize('description', [None, 'excavator_20t.yaml'])
+def test_float_path_gives_the_vectorized_numbers_through_every_regime(description):
+    """Plain floats one sample at a time (the node's path) against arrays, every field.
+
+    Random pushes and pulls, extending, retracting and at rest (with no force too),
+    overrunning and undersized.
+    """
+    machine = load_machine(description)
+    model = HydraulicModel.from_machine(machine)
+    rng = np.random.default_rng(3)
+    count, cylinders, joints = 400, len(machine.cylinders), len(machine.joints)
+    force = rng.normal(0.0, 8e4, (cylinders, count)) * rng.choice([1.0, 30.0], (1, count))
+    velocity = rng.normal(0.0, 0.2, (cylinders, count)) * rng.choice([0.0, 1.0], (1, count))
+    force[:, :10] = velocity[:, :10] = 0.0
+    torque, rate = rng.normal(0.0, 2e4, (joints, count)), rng.normal(0.0, 0.5, (joints, count))
+    whole = evaluate(model, force, velocity, torque, rate)
+    assert whole.undersized.any() and whole.cavitating.any() and not whole.cap_side.all()
+    assert (velocity[:, 10:] == 0.0).any()
+    inputs = (force, velocity, torque, rate)
+    stepped = [evaluate_sample(model, *(a[:, k].tolist() for a in inputs)) for k in range(count)]
+    for name, values in vars(whole).items():
+        joined = np.concatenate([getattr(state, name) for state in stepped], axis=-1)
+        assert joined.dtype == values.dtype and joined.shape == values.shape, name
+        np.testing.assert_allclose(joined, values, rtol=1e-12, atol=0.0, err_msg=name)
 
 
 def test_pump_flow_is_the_largest_sum_of_cylinder_flows():

@@ -1,0 +1,103 @@
+"""The one-sample float paths (the node's) give the vectorized cores' numbers, field by field.
+
+The vectorized cores are the second formulation here: numpy over whole arrays, against plain
+floats one setpoint at a time. Streams go through the soil's entry and exit, a full bucket
+carried as payload, the return and a second dig, on both machine descriptions and every soil.
+"""
+
+from dataclasses import fields
+
+from excavator_description import load_machine
+from excavator_description.linkage import cylinder_kinematics, LinkageSample
+from excavator_dynamics.core.cylinders import cylinder_states, CylinderSample
+from excavator_dynamics.core.pipeline import DynamicsChain
+from excavator_dynamics.core.soil import (
+    earthmoving_force, failure_angle_bounds, passive_failure, passive_failure_sample)
+from excavator_trajectory.core.quintic import (
+    DigCycle, Mode, REFERENCE_DIG_GOAL_RAD, REFERENCE_DIG_START_RAD)
+import numpy as np
+import pytest
+
+MACHINES = {'reference': load_machine(), '20t': load_machine('excavator_20t.yaml')}
+# Start and goal of each machine's dig, the boom raised so that the tip starts above the ground:
+# the reference dig's, and the 20 t one of excavator_bringup's dig_cycle_20t.yaml.
+DIGS = {'reference': ((REFERENCE_DIG_START_RAD[0] + 0.05,) + REFERENCE_DIG_START_RAD[1:],
+                      REFERENCE_DIG_GOAL_RAD),
+        '20t': ((0.19, -0.60, -0.50), (0.45, -2.10, -2.30))}
+
+
+def assert_same_fields(stepped, whole, label):
+    """Each field of per-sample results equals the whole-array one (NaN where it is NaN)."""
+    for field in fields(whole):
+        joined = np.concatenate([getattr(s, field.name) for s in stepped], axis=-1)
+        expected = getattr(whole, field.name)
+        assert joined.dtype == expected.dtype, f'{label}.{field.name}'
+        if expected.dtype == bool:
+            np.testing.assert_array_equal(joined, expected, err_msg=f'{label}.{field.name}')
+        else:
+            np.testing.assert_allclose(joined, expected, rtol=1e-12, atol=1e-9,
+                                       err_msg=f'{label}.{field.name}')
+
+
+@pytest.mark.parametrize('name', sorted(MACHINES))
+@pytest.mark.parametrize('preset', ['sandy_loam', 'clay'])
+def test_chain_step_equals_evaluate_through_entry_exit_payload_and_return(name, preset):
+    machine = MACHINES[name].with_soil(preset)
+    cycle = DigCycle(*DIGS[name], 10.0, Mode.REPEAT)  # two digs, and the returns after them
+    samples = cycle.sample(np.arange(0.0, 40.0, 0.01))
+    arrays = (samples.position_rad, samples.velocity_rad_s, samples.acceleration_rad_s2)
+    chain = DynamicsChain(machine)
+    whole = chain.evaluate(*arrays)
+    stepped = [chain.step(*(a[:, n] for a in arrays)) for n in range(samples.time_s.size)]
+    # The stream does what the claim is about: enters, cuts, leaves with a payload, digs again.
+    depth = whole.soil.depth_m
+    entries = np.flatnonzero((depth[1:] > 0.0) & (depth[:-1] == 0.0))
+    exits = np.flatnonzero((depth[1:] == 0.0) & (depth[:-1] > 0.0))
+    assert entries.size >= 2 and exits.size >= 2
+    assert np.isfinite(whole.soil.failure_angle_rad).sum() > 100
+    assert np.all(whole.soil.payload_mass_kg[exits + 1] > 1.0)
+    np.testing.assert_allclose(np.hstack([s.joint_torque_n_m for s in stepped]),
+                               whole.joint_torque_n_m, rtol=1e-12, atol=1e-9)
+    assert_same_fields([s.soil for s in stepped], whole.soil, 'soil')
+    assert_same_fields([s.cylinders for s in stepped], whole.cylinders, 'cylinders')
+
+
+@pytest.mark.parametrize('name', sorted(MACHINES))
+def test_cylinder_sample_equals_the_vectorized_states_beyond_the_limits_too(name):
+    """Across and past the joint ranges: lengths outside the strokes and toggles (singular)."""
+    machine = MACHINES[name]
+    lower, upper = machine.joint_lower_limit_rad, machine.joint_upper_limit_rad
+    span = upper - lower
+    q = np.linspace(lower - 0.6 * span, upper + 0.6 * span, 301).T
+    rng = np.random.default_rng(7)
+    qd, torque = rng.normal(0.0, 0.5, q.shape), rng.normal(0.0, 2e4, q.shape)
+    whole = cylinder_states(machine, q, qd, torque)
+    assert whole.singular.any() and not whole.within_stroke.all()
+    sample, linkage = CylinderSample(machine), LinkageSample(machine)
+    stepped = [sample.states(*(a[:, n].tolist() for a in (q, qd, torque)))
+               for n in range(q.shape[1])]
+    assert_same_fields(stepped, whole, 'cylinders')
+    lengths = np.array([linkage.lengths(q[:, n].tolist())[0] for n in range(q.shape[1])]).T
+    np.testing.assert_allclose(lengths, cylinder_kinematics(machine, q).length_m, rtol=1e-12)
+
+
+@pytest.mark.parametrize('preset', sorted(MACHINES['reference'].soil_presets))
+def test_closed_form_failure_angle_is_the_least_force_of_a_fine_scan_in_both_paths(preset):
+    """Floats equal arrays, and no beta of a fine scan of the admissible interval does better.
+
+    Over depths, retained loads and rakes up to the critical angle, every soil preset.
+    """
+    machine = MACHINES['reference']
+    soil, gravity, width = machine.soil_presets[preset], machine.gravity_m_s2, 0.6
+    depth, volume, rake = (a.ravel() for a in np.meshgrid(
+        [0.01, 0.1, 0.4], [0.0, 0.05], np.radians([20.0, 45.0, 60.0])))
+    force, failure = passive_failure(soil, gravity, depth, width, volume, rake)
+    for k in range(depth.size):
+        one = passive_failure_sample(soil, gravity, float(depth[k]), width, float(volume[k]),
+                                     float(rake[k]))
+        np.testing.assert_allclose(one, (force[k], failure[k]), rtol=1e-12)
+        low, high = failure_angle_bounds(soil, rake[k])
+        scan = np.linspace(low, high, 20001)
+        forces = earthmoving_force(soil, gravity, depth[k], width, volume[k], rake[k], scan)
+        assert force[k] <= forces.min() * (1.0 + 1e-12)
+        assert failure[k] == pytest.approx(scan[forces.argmin()], abs=2.0 * (high - low) / 20000)
