@@ -12,7 +12,7 @@ from excavator_description.linkage import cylinder_kinematics, LinkageSample
 from excavator_dynamics.core.cylinders import cylinder_states, CylinderSample
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_dynamics.core.soil import (
-    earthmoving_force, failure_angle_bounds, passive_failure, passive_failure_sample)
+    earthmoving_force, failure_angle_bounds, passive_forces, passive_forces_sample)
 from excavator_trajectory.core.quintic import (
     DigCycle, Mode, REFERENCE_DIG_GOAL_RAD, REFERENCE_DIG_START_RAD)
 import numpy as np
@@ -91,11 +91,11 @@ def test_closed_form_failure_angle_is_the_least_force_of_a_fine_scan_in_both_pat
     soil, gravity, width = machine.soil_presets[preset], machine.gravity_m_s2, 0.6
     depth, volume, rake = (a.ravel() for a in np.meshgrid(
         [0.01, 0.1, 0.4], [0.0, 0.05], np.radians([20.0, 45.0, 60.0])))
-    force, failure = passive_failure(soil, gravity, depth, width, volume, rake)
+    force, cutting_term, failure = passive_forces(soil, gravity, depth, width, volume, rake)
     for k in range(depth.size):
-        one = passive_failure_sample(soil, gravity, float(depth[k]), width, float(volume[k]),
-                                     float(rake[k]))
-        np.testing.assert_allclose(one, (force[k], failure[k]), rtol=1e-12)
+        one = passive_forces_sample(soil, gravity, float(depth[k]), width, float(volume[k]),
+                                    float(rake[k]))
+        np.testing.assert_allclose(one, (force[k], cutting_term[k], failure[k]), rtol=1e-12)
         low, high = failure_angle_bounds(soil, rake[k])
         scan = np.linspace(low, high, 20001)
         forces = earthmoving_force(soil, gravity, depth[k], width, volume[k], rake[k], scan)

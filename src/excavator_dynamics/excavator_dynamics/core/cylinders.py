@@ -86,35 +86,34 @@ class CylinderSample:
 
     def __init__(self, machine: Machine):
         self._linkage = LinkageSample(machine)
-        self._joint = tuple(int(k) for k in machine.cylinder_joint_index)
-        self._areas = tuple((c.cap_area_m2, c.annulus_area_m2) for c in machine.cylinders)
-        self._stroke = tuple((c.retracted_length_m - STROKE_TOLERANCE_M,
-                              c.extended_length_m + STROKE_TOLERANCE_M) for c in machine.cylinders)
+        self._cylinders = tuple(
+            (int(k), c.cap_area_m2, c.annulus_area_m2, c.retracted_length_m - STROKE_TOLERANCE_M,
+             c.extended_length_m + STROKE_TOLERANCE_M)
+            for c, k in zip(machine.cylinders, machine.cylinder_joint_index))
         self._joints = len(machine.joints)
 
     def states(self, joint_angles_rad, joint_rates_rad_s, joint_torques_n_m) -> CylinderStates:
         """Return the CylinderStates (arrays (cylinders, 1)) of one setpoint's floats."""
         lengths, derivatives = self._linkage.lengths(joint_angles_rad)
-        torques = [joint_torques_n_m[k] for k in self._joint]
-        areas = [cap if torque * derivative >= 0.0 else annulus for torque, derivative,
-                 (cap, annulus) in zip(torques, derivatives, self._areas)]
         # cylinder_forces_n: the cylinders on one joint share its pressure.
-        loads = [0.0] * self._joints
-        for k, area, derivative in zip(self._joint, areas, derivatives):
+        loads, areas = [0.0] * self._joints, []
+        for (k, cap, annulus, _, _), derivative in zip(self._cylinders, derivatives):
+            area = cap if joint_torques_n_m[k] * derivative >= 0.0 else annulus
+            areas.append(area)
             loads[k] += area * abs(derivative)
         speeds, forces, flags = [], [], []
-        for k, torque, area, length, derivative, (low, high) in zip(
-                self._joint, torques, areas, lengths, derivatives, self._stroke):
+        for (k, _, _, low, high), area, length, derivative in zip(
+                self._cylinders, areas, lengths, derivatives):
             singular = not abs(derivative) >= SINGULAR_DERIVATIVE_M_RAD
             speeds.append(derivative * joint_rates_rad_s[k])
-            forces.append(math.nan if singular
-                          else torque / loads[k] * area * math.copysign(1.0, derivative))
+            forces.append(math.nan if singular else joint_torques_n_m[k] / loads[k] * area
+                          * math.copysign(1.0, derivative))
             flags.append(low <= length <= high)
             flags.append(singular)
         count = len(lengths)
-        values = np.array(lengths + speeds + forces).reshape(3, count, 1)
+        length, speed, force = np.array(lengths + speeds + forces).reshape(3, count, 1)
         flags = np.array(flags).reshape(count, 2, 1)
-        return CylinderStates(values[0], values[1], values[2], flags[:, 0], flags[:, 1])
+        return CylinderStates(length, speed, force, flags[:, 0], flags[:, 1])
 
 
 def publishable(states: CylinderStates) -> np.ndarray:

@@ -94,8 +94,9 @@ class SoilForce:
         below); the fields are views of one array, so the whole costs two allocations.
         """
         column = np.array(values)[:, None]
-        return cls(*column[:8], np.array((beyond_blade,)), *column[8:13],
-                   column[SAMPLE_TIP_FORCE], column[15], column[16], column[17:19])
+        rows = list(column)  # each (1,), faster than one index a field
+        return cls(*rows[:8], np.array((beyond_blade,)), *rows[8:13], column[SAMPLE_TIP_FORCE],
+                   rows[15], rows[16], column[17:19])
 
 
 # Rows of a sample's float fields (SoilForce's order without beyond_blade): those the torques use.
@@ -166,12 +167,16 @@ def wedge_force(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad,
 
     ``volume_m3`` is the retained soil bearing on the wedge; its weight is a load beside the
     wedge's own (factor 1/D). Terms of alpha alone are computed once here, so P is evaluated
-    for each beta on the beta terms only. ``xp=_Floats`` evaluates one sample in plain floats.
+    for each beta on the beta terms only.
     """
-    phi = soil.friction_angle_rad
     depth, volume, rake = _as_arrays(xp, depth_m, volume_m3, rake_rad)
-    cot_alpha, cos_tool, sin_tool, wedge_load, surcharge, cohesion, adhesion = _wedge_terms(
-        soil, gravity_m_s2, depth, width_m, volume, rake, xp)
+    return _wedge_at(soil, _wedge_terms(soil, gravity_m_s2, depth, width_m, volume, rake, xp), xp)
+
+
+def _wedge_at(soil: Soil, terms, xp):
+    """Return P(beta) of :func:`_wedge_terms`' terms."""
+    phi = soil.friction_angle_rad
+    cot_alpha, cos_tool, sin_tool, wedge_load, surcharge, cohesion, adhesion = terms
 
     def force(failure_rad):
         cot_beta = 1.0 / xp.tan(failure_rad)
@@ -215,27 +220,38 @@ def least_failure_angle(soil: Soil, terms, xp=np):
     return xp.arctan2(1.0, closing + xp.sqrt(at_closing / quadratic))
 
 
-def passive_failure(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad, xp=np):
-    """Minimise P over the failure-plane angle for every sample at once: return (P_n, beta_rad).
+def passive_forces(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad, xp=np):
+    """Return the least P over the failure angle, its cutting term and that angle, per sample.
 
-    P is unimodal in beta (:func:`least_failure_angle`), so the admissible interval's least P
-    is at the unbounded minimum clamped to it. ``xp=_Floats`` computes one sample in floats
-    with the same expressions (:func:`passive_failure_sample`).
+    The cutting term is P without the retained load; ``xp=_Floats`` computes one sample in
+    plain floats with the same expressions. P is unimodal in beta (:func:`least_failure_angle`),
+    so the admissible interval's least P is at the unbounded minimum clamped to it.
     """
     depth, volume, rake = _as_arrays(xp, depth_m, volume_m3, rake_rad)
     terms = _wedge_terms(soil, gravity_m_s2, depth, width_m, volume, rake, xp)
     low, high = failure_angle_bounds(soil, rake, xp)
     failure = xp.minimum(xp.maximum(least_failure_angle(soil, terms, xp), low), high)
-    cutting_force = wedge_force(soil, gravity_m_s2, depth, width_m, volume, rake, xp)(failure)
-    if xp is np and np.ndim(cutting_force) == 0:
-        return float(cutting_force), float(failure)
-    return cutting_force, failure
+    unloaded = terms[:4] + (0.0,) + terms[5:]
+    return (_wedge_at(soil, terms, xp)(failure), _wedge_at(soil, unloaded, xp)(failure),
+            failure)
 
 
-def passive_failure_sample(soil: Soil, gravity_m_s2, depth_m: float, width_m: float,
-                           volume_m3: float, rake_rad: float):
-    """One sample of :func:`passive_failure` in plain floats: (P_n, beta_rad), the same numbers."""
-    return passive_failure(soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad, _Floats)
+def passive_failure(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad):
+    """Minimise P over the failure-plane angle for every sample at once: return (P_n, beta_rad).
+
+    Floats in, floats out.
+    """
+    force, _, failure = passive_forces(soil, gravity_m_s2, depth_m, width_m, volume_m3,
+                                       rake_rad)
+    if np.ndim(force) == 0:
+        return float(force), float(failure)
+    return force, failure
+
+
+def passive_forces_sample(soil: Soil, gravity_m_s2, depth_m: float, width_m: float,
+                          volume_m3: float, rake_rad: float) -> tuple:
+    """One sample of :func:`passive_forces` in plain floats: the same numbers, no arrays."""
+    return passive_forces(soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad, _Floats)
 
 
 def cutting_depth(machine: Machine, tip_position_m) -> np.ndarray:
@@ -288,10 +304,9 @@ def _passive_forces(machine: Machine, depth, wedge_volume, rake, cutting):
     failure = np.full_like(depth, np.nan)
     inside = np.flatnonzero(cutting)
     if inside.size:
-        args = (machine.soil, machine.gravity_m_s2, depth[inside], machine.bucket_width_m)
-        force[inside], failure[inside] = passive_failure(*args, wedge_volume[inside],
-                                                         rake[inside])
-        cutting_term[inside] = wedge_force(*args, 0.0, rake[inside])(failure[inside])
+        force[inside], cutting_term[inside], failure[inside] = passive_forces(
+            machine.soil, machine.gravity_m_s2, depth[inside], machine.bucket_width_m,
+            wedge_volume[inside], rake[inside])
     return force, cutting_term, failure
 
 
@@ -364,6 +379,8 @@ class SoilCutter:
         self._critical_rake_rad = critical_rake_angle(machine.soil)
         self._gyration_m2 = payload_radius_of_gyration_m(machine) ** 2
         self._centroid_m = tuple(float(v) for v in machine.links[-1].centroid_m)
+        delta = machine.soil.soil_tool_friction_angle_rad
+        self._friction = (math.cos(delta), math.sin(delta))
         self.reset()
 
     def reset(self) -> None:
@@ -397,7 +414,7 @@ class SoilCutter:
     def _sample(self, depth, velocity, chord):
         """:func:`tip_forces` of one sample in plain floats (see :meth:`SoilForce.of_sample`)."""
         machine, soil, volume = self.machine, self.machine.soil, self.volume_m3
-        width, delta = machine.bucket_width_m, soil.soil_tool_friction_angle_rad
+        width, (cos_delta, sin_delta) = machine.bucket_width_m, self._friction
         cutting = depth > 0.0 and math.hypot(*velocity) > REST_SPEED_M_S
         side = -1.0 if velocity[0] < 0.0 else 1.0
         blade = min(max(math.atan2(math.sin(chord), -side * math.cos(chord)), ANGLE_MARGIN_RAD),
@@ -409,14 +426,13 @@ class SoilCutter:
         if cutting:
             mobilised = -math.expm1(-MOBILISATION_RATE * self.soil_path_m
                                     / (soil.passive_mobilisation_ratio * depth))
-            args = (soil, machine.gravity_m_s2, depth, width)
-            force, failure = passive_failure_sample(*args, share * volume, rake)
-            cutting_term = wedge_force(*args, 0.0, rake, _Floats)(failure)
+            force, cutting_term, failure = passive_forces_sample(
+                soil, machine.gravity_m_s2, depth, width, share * volume, rake)
         force, cutting_term = force * mobilised, cutting_term * mobilised
-        normal_force = force * math.cos(delta)
-        adhesion = soil.adhesion_pa * width * depth / math.sin(rake)
-        tangential_force = force * math.sin(delta) + adhesion * mobilised
+        normal_force = force * cos_delta
         cos_rake, sin_rake = math.cos(rake), math.sin(rake)
+        adhesion = soil.adhesion_pa * width * depth / sin_rake
+        tangential_force = force * sin_delta + adhesion * mobilised
         tip_force = (-normal_force * (side * sin_rake) + tangential_force * (-side * cos_rake),
                      -normal_force * cos_rake + tangential_force * sin_rake)
         payload = soil.density_kg_m3 * volume * (1.0 - share)
