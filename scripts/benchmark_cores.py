@@ -1,0 +1,130 @@
+#!/usr/bin/env python3
+"""Benchmark the cores per setpoint, apart from ROS; print each figure beside its baseline.
+
+1. ``DynamicsChain.step`` (soil, torques, cylinders in plain floats) on the 10 s quintic cycle
+   at 1 kHz, in the soil and above it, against the same setpoints through the vectorized cores
+   on one-sample arrays (goal: under 30 us).
+2. The hydraulics core on one sample: ``evaluate_sample`` against ``evaluate`` on 1-D arrays
+   (goal: under 15 us).
+3. The vectorized paths over the whole cycle (10,001 samples), per sample: torques (goal: stay
+   at about 0.2 us), the whole dynamics chain, the hydraulics chain.
+
+Each figure is the best of many short runs, so that other processes on the machine inflate it
+as little as possible; the ratios compare figures taken in the same run.
+"""
+
+import os
+import sys
+import time
+
+from excavator_description import load_machine
+from excavator_dynamics.core.cylinders import cylinder_states
+from excavator_dynamics.core.inverse_dynamics import InverseDynamics
+from excavator_dynamics.core.kinematics import tip_state
+from excavator_dynamics.core.pipeline import DynamicsChain
+from excavator_dynamics.core.soil import cut_progress, cutting_depth, tip_forces
+from excavator_hydraulics.core.hydraulics import evaluate, evaluate_sample, HydraulicModel
+from excavator_trajectory.core.quintic import rest_to_rest
+import numpy as np
+
+CHUNK = 100  # setpoints a timed run steps through
+REPEATS = 20
+
+
+class ArraySteps:
+    """The baseline: each setpoint through the vectorized cores on one-sample arrays."""
+
+    def __init__(self, machine):
+        self.machine = machine
+        self._dynamics = InverseDynamics(machine)
+        self.reset()
+
+    def reset(self) -> None:
+        self._volume_m3, self._path_m, self._previous = 0.0, 0.0, None
+
+    def step(self, q, qd, qdd):
+        machine = self.machine
+        tip = tip_state(machine, q, qd)
+        depth = cutting_depth(machine, tip.position_m)
+        if self._previous is not None:
+            volume, path = cut_progress(
+                machine, np.hstack([self._previous[0], tip.position_m]),
+                np.concatenate([self._previous[1], depth]), self._volume_m3, self._path_m)
+            self._volume_m3, self._path_m = float(volume[-1]), float(path[-1])
+        self._previous = (tip.position_m, depth)
+        soil = tip_forces(machine, tip.position_m, tip.velocity_m_s, tip.bucket_chord_angle_rad,
+                          self._volume_m3, self._path_m)
+        torque = self._dynamics.torques_n_m(q, qd, qdd, soil.tip_force_n, soil.payload_mass_kg,
+                                            soil.payload_inertia_kg_m2)
+        return torque, soil, cylinder_states(machine, q, qd, torque)
+
+
+def per_setpoint_s(stepper, columns, start):
+    """Best time per setpoint over ``CHUNK`` setpoints from ``start``, the cut state continued."""
+    best = np.inf
+    for _ in range(REPEATS):
+        stepper.reset()
+        for k in range(max(start - 2, 0), start):  # the cut's state just before the chunk
+            stepper.step(*columns[k])
+        began = time.perf_counter()
+        for k in range(start, start + CHUNK):
+            stepper.step(*columns[k])
+        best = min(best, (time.perf_counter() - began) / CHUNK)
+    return best
+
+
+def best_s(call, number):
+    best = np.inf
+    for _ in range(REPEATS):
+        began = time.perf_counter()
+        for _ in range(number):
+            call()
+        best = min(best, (time.perf_counter() - began) / number)
+    return best
+
+
+def row(label, seconds, baseline_s=None, unit=1e6, suffix='us'):
+    ratio = f'   baseline {baseline_s * unit:8.2f} {suffix}   ratio {baseline_s / seconds:6.1f}x' \
+        if baseline_s is not None else ''
+    print(f'  {label:34s} {seconds * unit:8.2f} {suffix}{ratio}')
+
+
+def main() -> int:
+    machine = load_machine()
+    time_s = np.linspace(0.0, 10.0, 10_001)
+    cycle = rest_to_rest([-0.10, -0.55, -0.50], [0.30, -2.45, -2.10], 10.0, time_s)
+    arrays = (cycle.position_rad, cycle.velocity_rad_s, cycle.acceleration_rad_s2)
+    columns = [tuple(a[:, k] for a in arrays) for k in range(time_s.size)]
+    chain = DynamicsChain(machine)
+    whole = chain.evaluate(*arrays)
+    in_soil = np.flatnonzero(whole.soil.depth_m > 0.0)
+    above = np.flatnonzero(whole.soil.depth_m == 0.0)
+    print(f'load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; '
+          f'best of {REPEATS} runs of {CHUNK} setpoints each')
+    print('DynamicsChain.step per setpoint (baseline: the vectorized cores on one-sample arrays):')
+    baseline = ArraySteps(machine)
+    for label, samples in (('cutting (tip in the soil)', in_soil), ('above the ground', above)):
+        start = int(samples[samples.size // 2])
+        row(label, per_setpoint_s(chain, columns, start), per_setpoint_s(baseline, columns, start))
+
+    model = HydraulicModel.from_machine(machine)
+    inputs = (whole.cylinders.force_n, whole.cylinders.velocity_m_s, whole.joint_torque_n_m,
+              cycle.velocity_rad_s)
+    middle = time_s.size // 2
+    floats = [a[:, middle].tolist() for a in inputs]
+    one_sample = [a[:, middle] for a in inputs]
+    print('hydraulics core on one sample (baseline: evaluate on 1-D arrays):')
+    row('evaluate_sample', best_s(lambda: evaluate_sample(model, *floats), 500),
+        best_s(lambda: evaluate(model, *one_sample), 500))
+
+    dynamics = InverseDynamics(machine)
+    samples = time_s.size
+    print(f'vectorized over the cycle ({samples} samples), per sample:')
+    row('bond-graph torques', best_s(lambda: dynamics.torques_n_m(*arrays), 3) / samples)
+    row('DynamicsChain.evaluate', best_s(lambda: chain.evaluate(*arrays), 2) / samples)
+    row('hydraulics evaluate', best_s(lambda: evaluate(model, *inputs), 3) / samples)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
