@@ -4,6 +4,8 @@ Messages are matched by joint name, never by position, and refused whole when an
 finite or an array has the wrong length: a node must not publish a number made from bad input.
 """
 
+import math
+
 import numpy as np
 
 # Setpoints beyond these are taken as corrupt, not as a demanding plan: an order of magnitude
@@ -55,37 +57,59 @@ def joint_order(received_names, expected_names) -> np.ndarray:
     return np.array([received.index(name) for name in expected_names])
 
 
-def ordered_arrays(received_names, expected_names, arrays: dict, optional=()) -> dict:
-    """Reorder each named array by joint name; refuse wrong lengths and non-finite values.
+def ordered_floats(received_names, expected_names, arrays: dict, optional=()) -> dict:
+    """Reorder each named array by joint name, as floats; refuse bad lengths and non-finite values.
 
-    Arrays named in ``optional`` may be empty, and come back as ``None``.
+    Arrays named in ``optional`` may be empty, and come back as ``None``. Plain floats, so a
+    node's per-message path pays no numpy call on a few values.
     """
-    order = joint_order(received_names, expected_names)
+    received = list(received_names)
+    order = None if received == list(expected_names) \
+        else joint_order(received, expected_names).tolist()
+    count = len(received)
     result = {}
     for key, values in arrays.items():
-        values = np.asarray(values, dtype=float)
-        if values.size == 0 and key in optional:
+        try:
+            values = [float(v) for v in values]
+        except (TypeError, ValueError):
+            raise InputRejected(f'{key}: expected {count} numbers') from None
+        if not values and key in optional:
             result[key] = None
             continue
-        if values.shape != (len(order),):
-            raise InputRejected(f'{key}: expected {len(order)} values, got {values.size}')
-        if not np.all(np.isfinite(values)):
-            raise InputRejected(f'{key}: non-finite value in {listed(values.tolist())}')
-        result[key] = values[order]
+        if len(values) != count:
+            raise InputRejected(f'{key}: expected {count} values, got {len(values)}')
+        if not all(map(math.isfinite, values)):
+            raise InputRejected(f'{key}: non-finite value in {listed(values)}')
+        result[key] = values if order is None else [values[i] for i in order]
     return result
+
+
+def ordered_arrays(received_names, expected_names, arrays: dict, optional=()) -> dict:
+    """:func:`ordered_floats` as float arrays (None stays None)."""
+    return {key: None if values is None else np.array(values)
+            for key, values in ordered_floats(received_names, expected_names, arrays,
+                                              optional).items()}
 
 
 def check_within(key: str, values, lower, upper, names) -> None:
     """Refuse values not within [lower, upper] (scalars or per joint; NaN is not within)."""
-    values = np.asarray(values, dtype=float)
-    lower, upper = (np.broadcast_to(np.asarray(b, dtype=float), values.shape)
-                    for b in (lower, upper))
-    outside = np.flatnonzero(~((lower <= values) & (values <= upper)))
-    if outside.size:
-        i = outside[0]
-        raise InputRejected(f'{key}: {names[i]} {float(values[i])!r} is outside '
-                            f"[{float(lower[i])!r}, {float(upper[i])!r}], out of the machine's "
-                            'reach')
+    values = [float(v) for v in values]
+    lower, upper = (_per_value(b, len(values)) for b in (lower, upper))
+    for name, value, low, high in zip(names, values, lower, upper):
+        if not low <= value <= high:
+            raise InputRejected(f'{key}: {name} {value!r} is outside [{low!r}, {high!r}], '
+                                "out of the machine's reach")
+
+
+def _per_value(bound, count: int) -> list:
+    """Return a bound (a scalar, or one per value) as ``count`` floats."""
+    try:
+        bound = [float(b) for b in bound]
+    except TypeError:  # a scalar: the same bound for every value
+        return [float(bound)] * count
+    if len(bound) != count:
+        raise ValueError(f'{len(bound)} bounds for {count} values')
+    return bound
 
 
 def stamp_nanoseconds(stamp, name: str = 'header.stamp') -> int:

@@ -37,7 +37,7 @@ def test_a_joint_past_a_bound_is_refused_by_name_and_value():
     reordered = checked_setpoint(NAMES[::-1], [_point(inside[::-1], [0.0, 0.0, 1.0],
                                                       [0.0] * 3)], LIMITS)
     np.testing.assert_array_equal(reordered['positions'], inside)
-    assert reordered['velocities'].tolist() == [1.0, 0.0, 0.0]
+    assert reordered['velocities'] == [1.0, 0.0, 0.0]
 
 
 def test_vectorized_acceptance_equals_the_scalar_one_sample_by_sample():

@@ -8,10 +8,11 @@ vectorized form for offline tools over N samples; the tests check they agree.
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 from excavator_description.input_checks import (  # noqa: F401  (dynamics_node's defaults)
     check_finite_results, check_within, DEFAULT_MAX_JOINT_ACCELERATION_RAD_S2,
-    DEFAULT_MAX_JOINT_SPEED_RAD_S, InputRejected, ordered_arrays)
+    DEFAULT_MAX_JOINT_SPEED_RAD_S, InputRejected, ordered_arrays, ordered_floats)
 from excavator_description.model import Machine
 from excavator_dynamics.core.pipeline import DynamicsChain, DynamicsResult
 import numpy as np
@@ -48,22 +49,23 @@ class SetpointLimits:
         return cls.from_machine(machine, **{field: float(parameters.get(name, default))
                                             for name, field, default in BOUND_PARAMETERS})
 
+    @cached_property
     def _bounds(self):
         speed, acceleration = self.max_speed_rad_s, self.max_acceleration_rad_s2
-        return {'positions': (self.lower_rad, self.upper_rad),
+        return {'positions': (self.lower_rad.tolist(), self.upper_rad.tolist()),
                 'velocities': (-speed, speed),
                 'accelerations': (-acceleration, acceleration)}
 
     def check(self, setpoint: dict) -> None:
         """Scalar form: raise InputRejected, naming the joint, if one setpoint is out of reach."""
-        for key, (lower, upper) in self._bounds().items():
+        for key, (lower, upper) in self._bounds.items():
             check_within(key, setpoint[key], lower, upper, self.names)
 
     def outside(self, q_rad, qd_rad_s, qdd_rad_s2) -> dict:
         """Vectorized form by array: (3, N) True where a joint breaks :meth:`check`'s bound."""
         result = {}
         arrays = (q_rad, qd_rad_s, qdd_rad_s2)
-        for key, values, bounds in zip(JOINT_ARRAYS, arrays, self._bounds().values()):
+        for key, values, bounds in zip(JOINT_ARRAYS, arrays, self._bounds.values()):
             lower, upper = (np.reshape(np.asarray(b, dtype=float), (-1, 1)) for b in bounds)
             result[key] = ~((values >= lower) & (values <= upper))
         return result
@@ -87,20 +89,24 @@ class SetpointLimits:
         return excess
 
 
-def ordered_setpoint(joint_names, points, names) -> dict:
+def ordered_setpoint(joint_names, points, names, order=ordered_arrays) -> dict:
     """One setpoint's finite arrays in the order of ``names``, or InputRejected saying why.
 
-    ``points`` are trajectory points (anything with positions, velocities, accelerations).
+    ``points`` are trajectory points (anything with positions, velocities, accelerations);
+    ``order=ordered_floats`` gives lists of floats instead of arrays.
     """
     if len(points) != 1:
         raise InputRejected(f'expected one trajectory point, got {len(points)}')
     point = points[0]
-    return ordered_arrays(joint_names, names, {key: getattr(point, key) for key in JOINT_ARRAYS})
+    return order(joint_names, names, {key: getattr(point, key) for key in JOINT_ARRAYS})
 
 
 def checked_setpoint(joint_names, points, limits: SetpointLimits) -> dict:
-    """Scalar form: a well-formed setpoint within reach, in machine order, or InputRejected."""
-    setpoint = ordered_setpoint(joint_names, points, limits.names)
+    """Scalar form: a well-formed setpoint within reach, in machine order, or InputRejected.
+
+    The joint values come as lists of floats (the node's per-message path, no numpy).
+    """
+    setpoint = ordered_setpoint(joint_names, points, limits.names, ordered_floats)
     limits.check(setpoint)
     return setpoint
 
