@@ -17,6 +17,7 @@ DEFAULT_MAX_JOINT_ACCELERATION_RAD_S2 = 100.0
 # size must not make a log line or a bagged /diagnostics message of its own size.
 MAX_REASON_CHARS = 300
 MAX_LISTED = 5
+FEW_VALUES = 64
 
 
 def bounded_reason(text: str, limit: int = MAX_REASON_CHARS) -> str:
@@ -123,6 +124,10 @@ def stamp_nanoseconds(stamp, name: str = 'header.stamp') -> int:
 def check_finite_results(arrays: dict) -> None:
     """Refuse to publish a result with a non-finite number (an overflow of absurd input)."""
     for key, values in arrays.items():
-        if not np.all(np.isfinite(values)):
-            raise InputRejected(f'{key}: non-finite result {listed(np.ravel(values).tolist())} '
+        values = np.ravel(values)
+        # A few values (one sample's) are checked as floats: numpy's per-call cost is larger.
+        finite = (all(map(math.isfinite, values.tolist())) if values.size <= FEW_VALUES
+                  else np.isfinite(values).all())
+        if not finite:
+            raise InputRejected(f'{key}: non-finite result {listed(values.tolist())} '
                                 '(input magnitudes overflow)')

@@ -48,6 +48,11 @@ def plane_to_base(vector_xy) -> np.ndarray:
     return np.stack([x, np.zeros_like(x), y])
 
 
+def plane_to_base_floats(x: float, y: float) -> tuple:
+    """Return one model-plane vector as base_link floats (x, 0, y): :func:`plane_to_base`'s."""
+    return x, 0.0, y
+
+
 def link_name(link) -> str:
     """Return the URDF link of a machine link (joints keep the bare names boom, arm, bucket)."""
     return f'{link.name}_link'

@@ -7,12 +7,13 @@ bounded rate and counted on /diagnostics; no number made from them, nor a non-fi
 (but the soil state's angles, NaN by definition while the bucket is not cutting).
 """
 
+from array import array
 from functools import reduce
 
 from diagnostic_msgs.msg import DiagnosticArray
 from excavator_description.input_checks import InputRejected, stamp_nanoseconds
-from excavator_description.urdf import machine_urdf, payload_frame, plane_to_base
-from excavator_dynamics.core.cylinders import publishable, sample_problems
+from excavator_description.urdf import machine_urdf, payload_frame, plane_to_base_floats
+from excavator_dynamics.core.cylinders import sample_problems, sample_publishable
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_dynamics.core.setpoints import (
     checked_setpoint, DEFAULT_MAX_JOINT_ACCELERATION_RAD_S2, DEFAULT_MAX_JOINT_SPEED_RAD_S,
@@ -77,9 +78,12 @@ class DynamicsNode(Node):
         self._machine = machine
         self._stream = SetpointStream(DynamicsChain(machine))
         self._limits = SetpointLimits.from_parameters(machine, self._bounds)
-        self._joint_names = list(machine.joint_names)
         self._payload_frame = payload_frame(machine)
-        self._cylinder_names = list(machine.cylinder_names)
+        # One message per topic, refilled for every setpoint (publish serializes it at once).
+        self._torques = JointState(name=list(machine.joint_names))
+        self._cylinders = JointState(name=list(machine.cylinder_names))
+        self._wrench = WrenchStamped()
+        self._wrench.header.frame_id = BASE_FRAME
         self._description_pub.publish(String(data=machine_urdf(
             machine, max_joint_speed_rad_s=self._bounds['max_joint_speed_rad_s'])))
 
@@ -101,35 +105,34 @@ class DynamicsNode(Node):
                                 throttle_duration_sec=LOG_THROTTLE_S)
 
     def _publish(self, stamp, setpoint, result) -> None:
-        torques = JointState(name=self._joint_names,
-                             position=setpoint['positions'].tolist(),
-                             velocity=setpoint['velocities'].tolist(),
-                             effort=result.joint_torque_n_m[:, 0].tolist())
+        torques = self._torques
         torques.header.stamp = stamp
+        torques.position = array('d', setpoint['positions'])
+        torques.velocity = array('d', setpoint['velocities'])
+        torques.effort = array('d', result.joint_torque_n_m.tobytes())
         self._torque_pub.publish(torques)
         self._joint_states_pub.publish(torques)
-        wrench = WrenchStamped()
+        wrench = self._wrench
         wrench.header.stamp = stamp
-        wrench.header.frame_id = BASE_FRAME
         force = wrench.wrench.force
-        force.x, force.y, force.z = plane_to_base(result.soil.tip_force_n[:, 0]).tolist()
+        force.x, force.y, force.z = plane_to_base_floats(*result.soil.tip_force_n[:, 0].tolist())
         self._soil_pub.publish(wrench)
         self._soil_state_pub.publish(self._soil_state(stamp, result.soil))
         self._counts['answered'] += 1
-        problems = sample_problems(self._machine, result.cylinders)
+        cylinders = result.cylinders
+        problems = sample_problems(self._machine, cylinders)
         if problems:
             self._counts['cylinder_problems'] += 1
             self._last_cylinder_problem = '; '.join(problems)
             self.get_logger().error(f'cylinders: {self._last_cylinder_problem}',
                                     throttle_duration_sec=LOG_THROTTLE_S)
-        cylinders = result.cylinders
-        if not publishable(cylinders)[0]:
+        if not sample_publishable(cylinders):
             return
-        message = JointState(name=self._cylinder_names,
-                             position=cylinders.length_m[:, 0].tolist(),
-                             velocity=cylinders.velocity_m_s[:, 0].tolist(),
-                             effort=cylinders.force_n[:, 0].tolist())
+        message = self._cylinders
         message.header.stamp = stamp
+        message.position = array('d', cylinders.length_m.tobytes())
+        message.velocity = array('d', cylinders.velocity_m_s.tobytes())
+        message.effort = array('d', cylinders.force_n.tobytes())
         self._cylinder_pub.publish(message)
 
     def _soil_state(self, stamp, soil) -> SoilState:
@@ -146,7 +149,7 @@ class DynamicsNode(Node):
         cylinder_level = ERROR if counts['cylinder_problems'] > reported['cylinder_problems'] \
             else OK
         self._reported = dict(counts)
-        array = DiagnosticArray(status=[
+        diagnostics = DiagnosticArray(status=[
             status('dynamics_node: setpoints', 'excavator', input_level,
                    self._last_rejection if input_level != OK else 'setpoints valid',
                    {'answered_count': counts['answered'], 'rejected_count': counts['rejected']}),
@@ -155,8 +158,8 @@ class DynamicsNode(Node):
                    else 'every cylinder within its stroke',
                    {'problem_count': counts['cylinder_problems']}),
         ])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diagnostics_pub.publish(array)
+        diagnostics.header.stamp = self.get_clock().now().to_msg()
+        self._diagnostics_pub.publish(diagnostics)
 
 
 def main(args=None):

@@ -9,7 +9,8 @@ from dataclasses import fields
 
 from excavator_description import load_machine
 from excavator_description.linkage import cylinder_kinematics, LinkageSample
-from excavator_dynamics.core.cylinders import cylinder_states, CylinderSample
+from excavator_dynamics.core.cylinders import (
+    cylinder_states, CylinderSample, publishable, sample_publishable)
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_dynamics.core.soil import (
     earthmoving_force, failure_angle_bounds, passive_forces, passive_forces_sample)
@@ -77,6 +78,9 @@ def test_cylinder_sample_equals_the_vectorized_states_beyond_the_limits_too(name
     stepped = [sample.states(*(a[:, n].tolist() for a in (q, qd, torque)))
                for n in range(q.shape[1])]
     assert_same_fields(stepped, whole, 'cylinders')
+    verdicts = publishable(whole)
+    assert verdicts.any() and not verdicts.all()
+    assert [sample_publishable(whole, n) for n in range(q.shape[1])] == verdicts.tolist()
     lengths = np.array([linkage.lengths(q[:, n].tolist())[0] for n in range(q.shape[1])]).T
     np.testing.assert_allclose(lengths, cylinder_kinematics(machine, q).length_m, rtol=1e-12)
 

@@ -123,6 +123,13 @@ def publishable(states: CylinderStates) -> np.ndarray:
                                               states.force_n)], axis=0)
 
 
+def sample_publishable(states: CylinderStates, index: int = 0) -> bool:
+    """:func:`publishable` of sample ``index`` alone, in floats (the node's per-message path)."""
+    values = (states.length_m[:, index].tolist() + states.velocity_m_s[:, index].tolist()
+              + states.force_n[:, index].tolist())
+    return not any(states.singular[:, index].tolist()) and all(map(math.isfinite, values))
+
+
 def sample_problems(machine: Machine, states: CylinderStates, index: int = 0) -> list[str]:
     """Return one message per cylinder that cannot follow sample ``index`` (empty when fine)."""
     problems = []
