@@ -137,16 +137,16 @@ class LinkageSample:
         for index, triangle, origin, base, rod in self._cylinders:
             angle = joint_angles_rad[index]
             if triangle:
-                offset = _rotated(angle, rod)
-                chord_x = origin[0] + offset[0] - base[0]
-                chord_y = origin[1] + offset[1] - base[1]
-                velocity = (-offset[1], offset[0])
+                offset_x, offset_y = _rotated(angle, rod)
+                chord_x = origin[0] + offset_x - base[0]
+                chord_y = origin[1] + offset_y - base[1]
+                rate_x, rate_y = -offset_y, offset_x
             else:
-                joint, velocity = self._coupler_joint(angle)
-                chord_x, chord_y = joint[0] - base[0], joint[1] - base[1]
+                (joint_x, joint_y), (rate_x, rate_y) = self._coupler_joint(angle)
+                chord_x, chord_y = joint_x - base[0], joint_y - base[1]
             length = math.hypot(chord_x, chord_y)
             lengths.append(length)
-            derivatives.append(_ratio(chord_x * velocity[0] + chord_y * velocity[1], length))
+            derivatives.append(_ratio(chord_x * rate_x + chord_y * rate_y, length))
         return lengths, derivatives
 
     def _coupler_joint(self, angle):

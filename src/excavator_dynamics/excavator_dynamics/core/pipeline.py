@@ -54,7 +54,7 @@ class DynamicsChain:
         The same numbers as :meth:`evaluate` (the tests hold them to 1e-12), in tens of
         microseconds instead of hundreds: no array until the result is assembled.
         """
-        q, qd, qdd = (np.asarray(a, dtype=float).tolist() for a in (q_rad, qd_rad_s, qdd_rad_s2))
+        q, qd, qdd = ([float(v) for v in a] for a in (q_rad, qd_rad_s, qdd_rad_s2))
         soil, beyond_blade = self._cutter.sample(q, qd)
         torque = self._dynamics.torque_floats(q, qd, qdd, soil[SAMPLE_TIP_FORCE],
                                               soil[SAMPLE_PAYLOAD_MASS],
