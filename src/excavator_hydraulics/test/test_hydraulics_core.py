@@ -5,7 +5,7 @@ from dataclasses import replace
 from excavator_description import load_machine
 from excavator_hydraulics.core import power, pressures, valves
 from excavator_hydraulics.core.hydraulics import (
-    evaluate, evaluate_cycle, evaluate_sample, HydraulicModel, summarize)
+    evaluate, evaluate_cycle, evaluate_sample, HydraulicModel, sample_values, summarize)
 import numpy as np
 import pytest
 from scipy.optimize import brentq
@@ -194,10 +194,13 @@ def test_float_path_gives_the_vectorized_numbers_through_every_regime(descriptio
     assert (velocity[:, 10:] == 0.0).any()
     inputs = (force, velocity, torque, rate)
     stepped = [evaluate_sample(model, *(a[:, k].tolist() for a in inputs)) for k in range(count)]
+    listed = [sample_values(model, *(a[:, k].tolist() for a in inputs)) for k in range(count)]
     for name, values in vars(whole).items():
         joined = np.concatenate([getattr(state, name) for state in stepped], axis=-1)
         assert joined.dtype == values.dtype and joined.shape == values.shape, name
         np.testing.assert_allclose(joined, values, rtol=1e-12, atol=0.0, err_msg=name)
+        as_lists = np.array([sample[name] for sample in listed]).T
+        np.testing.assert_array_equal(as_lists, joined.reshape(as_lists.shape), err_msg=name)
 
 
 def test_pump_flow_is_the_largest_sum_of_cylinder_flows():

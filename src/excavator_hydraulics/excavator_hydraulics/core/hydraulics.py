@@ -167,11 +167,20 @@ def evaluate(model: HydraulicModel, force_n, velocity_m_s, torque_n_m, rate_rad_
     )
 
 
-def evaluate_sample(model: HydraulicModel, force_n, velocity_m_s, torque_n_m, rate_rad_s):
-    """Return :func:`evaluate` of one sample, computed in plain floats (the node's path).
+# HydraulicState's per-cylinder float fields, in the order _sample_rows gives them; its flags.
+SAMPLE_ROWS = ('working_area_m2', 'cylinder_pressure_drop_pa', 'fed_chamber_pressure_pa',
+               'return_chamber_pressure_pa', 'valve_pressure_drop_pa', 'pressure_margin',
+               'return_pressure_margin', 'flow_demand_m3_s', 'valve_capacity_m3_s',
+               'flow_margin_m3_s', 'cylinder_power_w')
+SAMPLE_FLAGS = ('cap_side', 'undersized', 'cavitating', 'above_relief')
 
-    Inputs are sequences of floats (lists, array.array); the same rules as the vectorized
-    modules, in the same order, so the numbers are the same (the tests hold them to 1e-12).
+
+def _sample_rows(model: HydraulicModel, force_n, velocity_m_s, torque_n_m, rate_rad_s):
+    """Return one sample's figures in plain floats: per-cylinder rows, flags, joints, totals.
+
+    Rows hold SAMPLE_ROWS, flags SAMPLE_FLAGS; the totals are the joint power, the cylinder
+    power and the flow. The same rules as the vectorized modules, in the same order, so the
+    numbers are the same.
     """
     supply, tank = model.supply_pressure_pa, model.tank_pressure_pa
     relief, vapour = model.relief_pressure_pa, model.vapour_pressure_pa
@@ -198,12 +207,38 @@ def evaluate_sample(model: HydraulicModel, force_n, velocity_m_s, torque_n_m, ra
                       return_pressure > relief))
         total_power, total_flow = total_power + power, total_flow + demand
     joint = [torque * rate for torque, rate in zip(torque_n_m, rate_rad_s)]
+    return rows, flags, joint, (sum(joint), total_power, total_flow)
+
+
+def evaluate_sample(model: HydraulicModel, force_n, velocity_m_s, torque_n_m, rate_rad_s):
+    """Return :func:`evaluate` of one sample, computed in plain floats (the node's path).
+
+    Inputs are sequences of floats (lists, array.array); the numbers are evaluate's (the tests
+    hold them to 1e-12), the arrays (cylinders, 1) as from it.
+    """
+    rows, flags, joint, totals = _sample_rows(model, force_n, velocity_m_s, torque_n_m,
+                                              rate_rad_s)
     values = np.array(rows).T[:, :, None]
     flags = np.array(flags).T[:, :, None]
-    totals = np.array((sum(joint), total_power, total_flow))
+    totals = np.array(totals)
     return HydraulicState(
         flags[0], *values[:5], *values[5:10], flags[1], flags[2], flags[3],
         np.array(joint)[:, None], values[10], totals[0:1], totals[1:2], totals[2:3])
+
+
+def sample_values(model: HydraulicModel, force_n, velocity_m_s, torque_n_m, rate_rad_s) -> dict:
+    """Return :func:`evaluate_sample`'s fields as lists of floats or bools (totals as floats).
+
+    No array at all: what a message's float64[] fields take as ``array('d', list)``.
+    """
+    rows, flags, joint, totals = _sample_rows(model, force_n, velocity_m_s, torque_n_m,
+                                              rate_rad_s)
+    values = dict(zip(SAMPLE_ROWS, map(list, zip(*rows))))
+    values.update(zip(SAMPLE_FLAGS, map(list, zip(*flags))))
+    values['joint_power_w'] = joint
+    values.update(zip(('total_joint_power_w', 'total_cylinder_power_w', 'total_flow_m3_s'),
+                      totals))
+    return values
 
 
 def evaluate_cycle(model: HydraulicModel, inputs: CycleInputs) -> HydraulicState:
