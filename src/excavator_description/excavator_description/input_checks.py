@@ -122,12 +122,19 @@ def stamp_nanoseconds(stamp, name: str = 'header.stamp') -> int:
 
 
 def check_finite_results(arrays: dict) -> None:
-    """Refuse to publish a result with a non-finite number (an overflow of absurd input)."""
+    """Refuse to publish a result with a non-finite number (an overflow of absurd input).
+
+    Values are arrays, lists or single numbers.
+    """
     for key, values in arrays.items():
-        values = np.ravel(values)
-        # A few values (one sample's) are checked as floats: numpy's per-call cost is larger.
-        finite = (all(map(math.isfinite, values.tolist())) if values.size <= FEW_VALUES
+        # One sample's few values are checked as floats: numpy's per-call cost is larger.
+        if isinstance(values, (float, int)):
+            values = [values]
+        elif not isinstance(values, list):
+            values = np.ravel(values)
+            values = values.tolist() if values.size <= FEW_VALUES else values
+        finite = (all(map(math.isfinite, values)) if isinstance(values, list)
                   else np.isfinite(values).all())
         if not finite:
-            raise InputRejected(f'{key}: non-finite result {listed(values.tolist())} '
+            raise InputRejected(f'{key}: non-finite result {listed(np.ravel(values).tolist())} '
                                 '(input magnitudes overflow)')

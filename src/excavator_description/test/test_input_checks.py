@@ -3,7 +3,9 @@
 import math
 
 from excavator_description.input_checks import (
-    bounded_reason, check_within, InputRejected, joint_order, listed, MAX_REASON_CHARS)
+    bounded_reason, check_finite_results, check_within, InputRejected, joint_order, listed,
+    MAX_REASON_CHARS, ordered_arrays, ordered_floats)
+import numpy as np
 import pytest
 
 NAMES = ['boom', 'arm', 'bucket']
@@ -51,3 +53,26 @@ def test_a_long_reason_is_cut_and_says_its_length():
 def test_a_short_list_is_listed_whole():
     assert listed(['a', 'b']) == "['a', 'b']"
     assert listed(range(7)) == '[0, 1, 2, 3, 4] and 2 more'
+
+
+@pytest.mark.parametrize('bad', [[1.0, math.nan], math.inf, np.full((3, 1), -math.inf),
+                                 np.append(np.ones(999), math.nan)])
+def test_a_non_finite_result_is_refused_whether_array_list_or_number(bad):
+    check_finite_results({'fine': [1.0, -2.0], 'flags': [True, False], 'total': 3.0,
+                          'sample': np.ones((3, 1)), 'cycle': np.ones(1000)})
+    with pytest.raises(InputRejected, match='^bad: non-finite result'):
+        check_finite_results({'fine': 1.0, 'bad': bad})
+
+
+def test_ordered_floats_reorders_by_name_and_refuses_as_the_arrays_do():
+    reordered = ordered_floats(NAMES[::-1], NAMES, {'effort': [3, 2.0, np.float64(1.0)]})
+    assert reordered == {'effort': [1.0, 2.0, 3.0]}
+    assert ordered_floats(NAMES, NAMES, {'velocity': []}, optional=('velocity',)) == {
+        'velocity': None}
+    for values, reason in (([1.0, 2.0], 'expected 3 values, got 2'),
+                           ([1.0, math.nan, 3.0], 'non-finite value'),
+                           ([1.0, 'x', 3.0], 'expected 3 numbers')):
+        with pytest.raises(InputRejected, match=f'^effort: {reason}'):
+            ordered_floats(NAMES, NAMES, {'effort': values})
+        with pytest.raises(InputRejected, match=f'^effort: {reason}'):
+            ordered_arrays(NAMES, NAMES, {'effort': values})
