@@ -43,9 +43,9 @@ def _triangle(angle, joint_position, base_pin, rod_pin):
     """Length and derivative of a cylinder whose rod pin turns with ``angle`` about a joint."""
     rotated = _rotate(angle, rod_pin)
     chord = joint_position[:, None] + rotated - base_pin[:, None]
-    length = np.hypot(chord[0], chord[1])
-    derivative = np.einsum('ij,ij->j', chord, _perp(rotated)) / length
-    return length, derivative
+    perpendicular = _perp(rotated)
+    length = np.sqrt(chord[0] * chord[0] + chord[1] * chord[1])
+    return length, (chord[0] * perpendicular[0] + chord[1] * perpendicular[1]) / length
 
 
 def joint_origin_m(machine: Machine, index: int) -> np.ndarray:
@@ -72,7 +72,7 @@ def bucket_coupler_joint(machine: Machine, bucket_angle_rad):
     bucket_pin = origin[:, None] + pin_offset
     pivot = linkage.rocker_pivot_m[:, None]
     span = bucket_pin - pivot
-    distance = np.hypot(span[0], span[1])
+    distance = np.sqrt(span[0] * span[0] + span[1] * span[1])
     r_k, r_c = linkage.rocker_length_m, linkage.coupler_length_m
     along = (distance ** 2 + r_k ** 2 - r_c ** 2) / (2.0 * distance)
     with np.errstate(invalid='ignore'):
@@ -82,7 +82,7 @@ def bucket_coupler_joint(machine: Machine, bucket_angle_rad):
     # Loop closure: (J-K).J' = 0 and (J-B).(J'-B') = 0, with B' = perp(B - O3).
     to_pivot = joint - pivot
     to_pin = joint - bucket_pin
-    rhs = np.einsum('ij,ij->j', to_pin, _perp(pin_offset))
+    rhs = to_pin[0] * -pin_offset[1] + to_pin[1] * pin_offset[0]
     determinant = to_pivot[0] * to_pin[1] - to_pivot[1] * to_pin[0]
     with np.errstate(divide='ignore', invalid='ignore'):
         djoint = np.stack([-to_pivot[1] * rhs, to_pivot[0] * rhs]) / determinant
@@ -93,8 +93,8 @@ def _four_bar_cylinder(machine: Machine, angle, base_pin):
     """Length and derivative of a cylinder from ``base_pin`` to the four-bar's coupler joint."""
     joint, djoint = bucket_coupler_joint(machine, angle)
     chord = joint - base_pin[:, None]
-    length = np.hypot(chord[0], chord[1])
-    return length, np.einsum('ij,ij->j', chord, djoint) / length
+    length = np.sqrt(chord[0] * chord[0] + chord[1] * chord[1])
+    return length, (chord[0] * djoint[0] + chord[1] * djoint[1]) / length
 
 
 def cylinder_kinematics(machine: Machine, joint_angles_rad) -> CylinderKinematics:
@@ -144,7 +144,7 @@ class LinkageSample:
             else:
                 (joint_x, joint_y), (rate_x, rate_y) = self._coupler_joint(angle)
                 chord_x, chord_y = joint_x - base[0], joint_y - base[1]
-            length = math.hypot(chord_x, chord_y)
+            length = math.sqrt(chord_x * chord_x + chord_y * chord_y)
             lengths.append(length)
             derivatives.append(_ratio(chord_x * rate_x + chord_y * rate_y, length))
         return lengths, derivatives
@@ -155,9 +155,9 @@ class LinkageSample:
         offset = _rotated(angle, pin)
         pin_x, pin_y = origin[0] + offset[0], origin[1] + offset[1]
         span_x, span_y = pin_x - pivot[0], pin_y - pivot[1]
-        distance = math.hypot(span_x, span_y)
-        along = _ratio(distance ** 2 + r_k ** 2 - r_c ** 2, 2.0 * distance)
-        square = r_k ** 2 - along ** 2
+        distance = math.sqrt(span_x * span_x + span_y * span_y)
+        along = _ratio(distance * distance + r_k ** 2 - r_c ** 2, 2.0 * distance)
+        square = r_k ** 2 - along * along
         height = math.sqrt(square) if square >= 0.0 else math.nan
         unit_x, unit_y = _ratio(span_x, distance), _ratio(span_y, distance)
         joint_x = pivot[0] + unit_x * along + BUCKET_LINKAGE_BRANCH * -unit_y * height

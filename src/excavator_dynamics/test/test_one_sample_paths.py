@@ -28,16 +28,12 @@ DIGS = {'reference': ((REFERENCE_DIG_START_RAD[0] + 0.05,) + REFERENCE_DIG_START
 
 
 def assert_same_fields(stepped, whole, label):
-    """Each field of per-sample results equals the whole-array one (NaN where it is NaN)."""
+    """Each field of per-sample results has the whole-array one's bits (NaN where it is NaN)."""
     for field in fields(whole):
         joined = np.concatenate([getattr(s, field.name) for s in stepped], axis=-1)
         expected = getattr(whole, field.name)
         assert joined.dtype == expected.dtype, f'{label}.{field.name}'
-        if expected.dtype == bool:
-            np.testing.assert_array_equal(joined, expected, err_msg=f'{label}.{field.name}')
-        else:
-            np.testing.assert_allclose(joined, expected, rtol=1e-12, atol=1e-9,
-                                       err_msg=f'{label}.{field.name}')
+        np.testing.assert_array_equal(joined, expected, err_msg=f'{label}.{field.name}')
 
 
 @pytest.mark.parametrize('name', sorted(MACHINES))
@@ -57,8 +53,8 @@ def test_chain_step_equals_evaluate_through_entry_exit_payload_and_return(name, 
     assert entries.size >= 2 and exits.size >= 2
     assert np.isfinite(whole.soil.failure_angle_rad).sum() > 100
     assert np.all(whole.soil.payload_mass_kg[exits + 1] > 1.0)
-    np.testing.assert_allclose(np.hstack([s.joint_torque_n_m for s in stepped]),
-                               whole.joint_torque_n_m, rtol=1e-12, atol=1e-9)
+    np.testing.assert_array_equal(np.hstack([s.joint_torque_n_m for s in stepped]),
+                                  whole.joint_torque_n_m)
     assert_same_fields([s.soil for s in stepped], whole.soil, 'soil')
     assert_same_fields([s.cylinders for s in stepped], whole.cylinders, 'cylinders')
 
@@ -82,7 +78,7 @@ def test_cylinder_sample_equals_the_vectorized_states_beyond_the_limits_too(name
     assert verdicts.any() and not verdicts.all()
     assert [sample_publishable(whole, n) for n in range(q.shape[1])] == verdicts.tolist()
     lengths = np.array([linkage.lengths(q[:, n].tolist())[0] for n in range(q.shape[1])]).T
-    np.testing.assert_allclose(lengths, cylinder_kinematics(machine, q).length_m, rtol=1e-12)
+    np.testing.assert_array_equal(lengths, cylinder_kinematics(machine, q).length_m)
 
 
 @pytest.mark.parametrize('preset', sorted(MACHINES['reference'].soil_presets))
@@ -99,7 +95,7 @@ def test_closed_form_failure_angle_is_the_least_force_of_a_fine_scan_in_both_pat
     for k in range(depth.size):
         one = passive_forces_sample(soil, gravity, float(depth[k]), width, float(volume[k]),
                                     float(rake[k]))
-        np.testing.assert_allclose(one, (force[k], cutting_term[k], failure[k]), rtol=1e-12)
+        np.testing.assert_array_equal(one, (force[k], cutting_term[k], failure[k]))
         low, high = failure_angle_bounds(soil, rake[k])
         scan = np.linspace(low, high, 20001)
         forces = earthmoving_force(soil, gravity, depth[k], width, volume[k], rake[k], scan)

@@ -198,7 +198,7 @@ def test_float_path_gives_the_vectorized_numbers_through_every_regime(descriptio
     for name, values in vars(whole).items():
         joined = np.concatenate([getattr(state, name) for state in stepped], axis=-1)
         assert joined.dtype == values.dtype and joined.shape == values.shape, name
-        np.testing.assert_allclose(joined, values, rtol=1e-12, atol=0.0, err_msg=name)
+        np.testing.assert_array_equal(joined, values, err_msg=name)
         as_lists = np.array([sample[name] for sample in listed]).T
         np.testing.assert_array_equal(as_lists, joined.reshape(as_lists.shape), err_msg=name)
 

@@ -33,7 +33,7 @@ def torques(q, qd, qdd, tip, p):
     x11 = x10 + x7
     x12 = sigma1 - theta2
     x13 = L_G2O2*_np.sin(x12) + x0
-    x14 = dtheta2**2
+    x14 = dtheta2*dtheta2
     x15 = L_G2O2*_np.cos(x12) - x7
     x16 = -sigma2 + x1
     x17 = L_G3O3*_np.cos(x16)
@@ -94,7 +94,7 @@ def torque_sample(q, qd, qdd, tip, p):
     x11 = x10 + x7
     x12 = sigma1 - theta2
     x13 = L_G2O2*_math.sin(x12) + x0
-    x14 = dtheta2**2
+    x14 = dtheta2*dtheta2
     x15 = L_G2O2*_math.cos(x12) - x7
     x16 = -sigma2 + x1
     x17 = L_G3O3*_math.cos(x16)

@@ -67,9 +67,13 @@ def tip_state(machine: Machine, joint_angles_rad, joint_rates_rad_s) -> TipState
     q = _as_joint_array(joint_angles_rad)
     qd = _as_joint_array(joint_rates_rad_s)
     velocity = np.einsum('ijn,jn->in', tip_jacobian(machine, q), qd)
-    chord = absolute_angles(q)[-1] + np.pi
-    chord_angle = np.arctan2(np.sin(chord), np.cos(chord))
-    return TipState(joint_positions(machine, q)[-1], velocity, chord_angle)
+    return TipState(joint_positions(machine, q)[-1], velocity,
+                    wrapped(absolute_angles(q)[-1] + np.pi))
+
+
+def wrapped(angle_rad):
+    """Return angles (floats or arrays) in [-pi, pi): by the remainder, the same bits for both."""
+    return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def tip_sample(link_lengths_m, foot_m, joint_angles_rad, joint_rates_rad_s):
@@ -94,6 +98,5 @@ def tip_sample(link_lengths_m, foot_m, joint_angles_rad, joint_rates_rad_s):
         columns.append((tail_x, tail_y))
     for (column_x, column_y), rate in zip(reversed(columns), joint_rates_rad_s):
         velocity_x, velocity_y = velocity_x + column_x * rate, velocity_y + column_y * rate
-    chord = theta + math.pi
     return ((foot_m[0] + reach_x, foot_m[1] + reach_y), (velocity_x, velocity_y),
-            math.atan2(math.sin(chord), math.cos(chord)))
+            wrapped(theta + math.pi))

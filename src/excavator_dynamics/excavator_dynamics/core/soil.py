@@ -42,7 +42,7 @@ import math
 
 from excavator_description.model import Machine, Soil
 from excavator_description.urdf import plane_to_base
-from excavator_dynamics.core.kinematics import tip_sample, tip_state
+from excavator_dynamics.core.kinematics import tip_sample, tip_state, wrapped
 import numpy as np
 
 # Numerical guards, not machine values: a tip slower than this is at rest; angles are kept this
@@ -133,11 +133,11 @@ def critical_rake_angle(soil: Soil) -> float:
 class _Floats:
     """The numpy functions the wedge uses, on one sample's plain floats (the node's path).
 
-    A negative root is NaN, as in numpy, not an exception.
+    math's sin, cos and sqrt give numpy's bits; numpy's arctan2 does not, so it is numpy's own
+    on the floats. A negative root is NaN, as in numpy, not an exception.
     """
 
-    tan, sin, cos, arctan2, minimum, maximum = (math.tan, math.sin, math.cos, math.atan2, min,
-                                                max)
+    sin, cos, arctan2, minimum, maximum = math.sin, math.cos, np.arctan2, min, max
 
     @staticmethod
     def sqrt(value: float) -> float:
@@ -152,8 +152,8 @@ def _wedge_terms(soil: Soil, gravity_m_s2, depth, width_m, volume, rake, xp):
     """
     delta = soil.soil_tool_friction_angle_rad
     weight = soil.density_kg_m3 * gravity_m_s2
-    return (1.0 / xp.tan(rake), xp.cos(rake + delta), xp.sin(rake + delta),
-            weight * 0.5 * depth ** 2 * width_m, weight * volume,
+    return (xp.cos(rake) / xp.sin(rake), xp.cos(rake + delta), xp.sin(rake + delta),
+            weight * 0.5 * (depth * depth) * width_m, weight * volume,
             soil.cohesion_pa * width_m * depth, soil.adhesion_pa * width_m * depth)
 
 
@@ -179,8 +179,9 @@ def _wedge_at(soil: Soil, terms, xp):
     cot_alpha, cos_tool, sin_tool, wedge_load, surcharge, cohesion, adhesion = terms
 
     def force(failure_rad):
-        cot_beta = 1.0 / xp.tan(failure_rad)
-        cot_shear = 1.0 / xp.tan(failure_rad + phi)
+        shear = failure_rad + phi
+        cot_beta = xp.cos(failure_rad) / xp.sin(failure_rad)
+        cot_shear = xp.cos(shear) / xp.sin(shear)
         return ((wedge_load * (cot_alpha + cot_beta) + surcharge
                  + cohesion * (1.0 + cot_beta * cot_shear)
                  + adhesion * (1.0 - cot_alpha * cot_shear)) / (cos_tool + sin_tool * cot_shear))
@@ -274,7 +275,8 @@ def cut_progress(machine: Machine, tip_position_m, depth_m, start_volume_m3=0.0,
     """
     position = np.asarray(tip_position_m, dtype=float).reshape(2, -1)
     depth = np.asarray(depth_m, dtype=float)
-    path = np.hypot(*np.diff(position, axis=1))
+    step_x, step_y = np.diff(position, axis=1)
+    path = np.sqrt(step_x * step_x + step_y * step_y)
     swept = 0.5 * (depth[1:] + depth[:-1]) * path * machine.bucket_width_m
     volume = _cumulative(start_volume_m3, swept, machine.bucket_heaped_capacity_m3)
     return volume, _cumulative(start_path_m, np.where(depth[1:] > 0.0, path, 0.0))
@@ -282,8 +284,10 @@ def cut_progress(machine: Machine, tip_position_m, depth_m, start_volume_m3=0.0,
 
 def blade_rake_angle(chord_angle_rad, travel_x):
     """Rake of the blade against the ground, on the side the tip travels to (rad, (0, pi))."""
+    chord = np.asarray(chord_angle_rad, dtype=float)
     side = np.where(np.asarray(travel_x) < 0.0, -1.0, 1.0)
-    rake = np.arctan2(np.sin(chord_angle_rad), -side * np.cos(chord_angle_rad))
+    # atan2(sin c, -side cos c), by the remainder so that both paths give the same bits.
+    rake = wrapped(np.where(side < 0.0, chord, math.pi - chord))
     return np.clip(rake, ANGLE_MARGIN_RAD, math.pi - ANGLE_MARGIN_RAD), side
 
 
@@ -332,7 +336,8 @@ def tip_forces(machine: Machine, tip_position_m, tip_velocity_m_s, chord_angle_r
                     for a in (volume_m3, soil_path_m))
     depth = cutting_depth(machine, position)
     in_soil = depth > 0.0
-    cutting = in_soil & (np.hypot(*velocity) > REST_SPEED_M_S)
+    cutting = in_soil & (np.sqrt(velocity[0] * velocity[0] + velocity[1] * velocity[1])
+                         > REST_SPEED_M_S)
     blade, side = blade_rake_angle(np.asarray(chord_angle_rad, dtype=float), velocity[0])
     share = np.where(in_soil, np.minimum(depth / (machine.links[-1].length_m * np.sin(blade)),
                                          1.0), 0.0)
@@ -406,7 +411,8 @@ class SoilCutter:
     def _advance(self, position, depth) -> None:
         """:func:`cut_progress` over the step from the previous sample to this one."""
         (x, y), previous_depth = self._previous
-        path = math.hypot(position[0] - x, position[1] - y)
+        step_x, step_y = position[0] - x, position[1] - y
+        path = math.sqrt(step_x * step_x + step_y * step_y)
         swept = 0.5 * (depth + previous_depth) * path * self.machine.bucket_width_m
         self.volume_m3 = min(self.volume_m3 + swept, self.machine.bucket_heaped_capacity_m3)
         self.soil_path_m = self.soil_path_m + (path if depth > 0.0 else 0.0)
@@ -415,17 +421,19 @@ class SoilCutter:
         """:func:`tip_forces` of one sample in plain floats (see :meth:`SoilForce.of_sample`)."""
         machine, soil, volume = self.machine, self.machine.soil, self.volume_m3
         width, (cos_delta, sin_delta) = machine.bucket_width_m, self._friction
-        cutting = depth > 0.0 and math.hypot(*velocity) > REST_SPEED_M_S
-        side = -1.0 if velocity[0] < 0.0 else 1.0
-        blade = min(max(math.atan2(math.sin(chord), -side * math.cos(chord)), ANGLE_MARGIN_RAD),
+        speed_x, speed_y = velocity
+        cutting = depth > 0.0 and math.sqrt(speed_x * speed_x + speed_y * speed_y) > \
+            REST_SPEED_M_S
+        side = -1.0 if speed_x < 0.0 else 1.0
+        blade = min(max(wrapped(chord if side < 0.0 else math.pi - chord), ANGLE_MARGIN_RAD),
                     math.pi - ANGLE_MARGIN_RAD)
         share = min(depth / (self._links_m[-1] * math.sin(blade)), 1.0) if depth > 0.0 else 0.0
         rake = min(blade, self._critical_rake_rad)
         force = cutting_term = mobilised = 0.0
         failure = math.nan
         if cutting:
-            mobilised = -math.expm1(-MOBILISATION_RATE * self.soil_path_m
-                                    / (soil.passive_mobilisation_ratio * depth))
+            mobilised = -float(np.expm1(-MOBILISATION_RATE * self.soil_path_m
+                                        / (soil.passive_mobilisation_ratio * depth)))
             force, cutting_term, failure = passive_forces_sample(
                 soil, machine.gravity_m_s2, depth, width, share * volume, rake)
         force, cutting_term = force * mobilised, cutting_term * mobilised

@@ -192,9 +192,9 @@ def _sample_rows(model: HydraulicModel, force_n, velocity_m_s, torque_n_m, rate_
         cap_side = velocity > 0.0 or (velocity == 0.0 and force >= 0.0)
         fed, back = (cap, annulus) if cap_side else (annulus, cap)
         drop = (force if cap_side else -force) / fed
-        weight_out = back ** 2 / ratio ** 2
-        share = ((supply - drop) * fed - tank * back) / (fed ** 3 + back * weight_out)
-        valve_drop = fed ** 2 * share
+        weight_out = back * back / (ratio * ratio)
+        share = ((supply - drop) * fed - tank * back) / (fed * fed * fed + back * weight_out)
+        valve_drop = fed * fed * share
         fed_pressure = supply - valve_drop
         return_pressure = tank + weight_out * share
         demand = fed * abs(velocity)

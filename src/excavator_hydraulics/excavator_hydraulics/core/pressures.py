@@ -58,9 +58,12 @@ def orifice_drops_pa(pressure_drop_pa, fed_area_m2, return_area_m2, supply_press
     """Return the (meter-in, meter-out) drops of the spool that moves this load (module doc)."""
     excess_n = excess_force_n(pressure_drop_pa, fed_area_m2, return_area_m2, supply_pressure_pa,
                               tank_pressure_pa)
-    weight_out = return_area_m2 ** 2 / np.asarray(meter_out_area_ratio) ** 2
-    share = excess_n / (fed_area_m2 ** 3 + return_area_m2 * weight_out)
-    return fed_area_m2 ** 2 * share, weight_out * share
+    # Products, not powers: numpy's and the C library's powers may differ in the last bit, and
+    # hydraulics.evaluate_sample computes the same in plain floats.
+    ratio = np.asarray(meter_out_area_ratio)
+    weight_out = return_area_m2 * return_area_m2 / (ratio * ratio)
+    share = excess_n / (fed_area_m2 * fed_area_m2 * fed_area_m2 + return_area_m2 * weight_out)
+    return fed_area_m2 * fed_area_m2 * share, weight_out * share
 
 
 def pressure_margin(valve_pressure_drop_pa, supply_pressure_pa):

@@ -11,6 +11,20 @@ import sympy
 from sympy.printing.pycode import PythonCodePrinter
 
 
+class _ProductPrinter(PythonCodePrinter):
+    """Prints squares as products, so that both backends give the same bits.
+
+    x*x is rounded once in numpy and in floats alike; numpy's square and the C library's pow
+    can differ in the last bit.
+    """
+
+    def _print_Pow(self, expression, rational=False):
+        if expression.exp == 2:
+            base = self.parenthesize(expression.base, sympy.printing.precedence.PRECEDENCE['Mul'])
+            return f'{base}*{base}'
+        return super()._print_Pow(expression, rational)
+
+
 def generate_source(name: str, arguments, outputs, backend: str = 'numpy',
                     docstring: str = 'Evaluate the derived expressions.') -> str:
     """Return Python source of ``name(*groups)`` evaluating ``outputs`` after sympy's cse.
@@ -19,7 +33,7 @@ def generate_source(name: str, arguments, outputs, backend: str = 'numpy',
     each symbol may be an array of samples and the result is ``(len(outputs), N)``; with the math
     backend every value is a float and the result a list (the allocation-light path).
     """
-    printer = PythonCodePrinter({'standard': 'python3'})
+    printer = _ProductPrinter({'standard': 'python3'})
     module = '_np' if backend == 'numpy' else '_math'
 
     def code(expression):
