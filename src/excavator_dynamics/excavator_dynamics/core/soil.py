@@ -133,11 +133,11 @@ def critical_rake_angle(soil: Soil) -> float:
 class _Floats:
     """The numpy functions the wedge uses, on one sample's plain floats (the node's path).
 
-    math's sin, cos and sqrt give numpy's bits; numpy's arctan2 does not, so it is numpy's own
-    on the floats. A negative root is NaN, as in numpy, not an exception.
+    math's sin, cos and sqrt give numpy's bits; math's atan does not, so it is numpy's own on
+    the floats. A negative root is NaN, as in numpy, not an exception.
     """
 
-    sin, cos, arctan2, minimum, maximum = math.sin, math.cos, np.arctan2, min, max
+    sin, cos, arctan, minimum, maximum = math.sin, math.cos, np.arctan, min, max
 
     @staticmethod
     def sqrt(value: float) -> float:
@@ -218,7 +218,7 @@ def least_failure_angle(soil: Soil, terms, xp=np):
     constant = base * k + adhesion * cot_alpha
     closing = (sin_tool - cos_tool * k) / (cos_tool + sin_tool * k)
     at_closing = (quadratic * closing + linear) * closing + constant
-    return xp.arctan2(1.0, closing + xp.sqrt(at_closing / quadratic))
+    return 0.5 * math.pi - xp.arctan(closing + xp.sqrt(at_closing / quadratic))  # acot
 
 
 def passive_forces(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad, xp=np):
