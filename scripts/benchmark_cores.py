@@ -3,8 +3,9 @@
 
 1. ``DynamicsChain.step`` (soil, torques, cylinders in plain floats) on the 10 s quintic cycle
    at 1 kHz, in the soil and above it, against the same setpoints through the vectorized cores
-   on one-sample arrays (goal: under 30 us).
-2. The hydraulics core on one sample: ``evaluate_sample`` against ``evaluate`` on 1-D arrays
+   on one-sample arrays (goal: under 30 us); with ``reuse_result`` as dynamics_node runs it.
+2. The hydraulics core on one sample: ``evaluate_sample`` (a HydraulicState of one sample) and
+   ``sample_values`` (its fields as floats, the node's path) against ``evaluate`` on 1-D arrays
    (goal: under 15 us).
 3. The vectorized paths over the whole cycle (10,001 samples), per sample: torques (goal: stay
    at about 0.2 us), the whole dynamics chain, the hydraulics chain.
@@ -23,7 +24,8 @@ from excavator_dynamics.core.inverse_dynamics import InverseDynamics
 from excavator_dynamics.core.kinematics import tip_state
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_dynamics.core.soil import cut_progress, cutting_depth, tip_forces
-from excavator_hydraulics.core.hydraulics import evaluate, evaluate_sample, HydraulicModel
+from excavator_hydraulics.core.hydraulics import (
+    evaluate, evaluate_sample, HydraulicModel, sample_values)
 from excavator_trajectory.core.quintic import rest_to_rest
 import numpy as np
 
@@ -102,10 +104,12 @@ def main() -> int:
     print(f'load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; '
           f'best of {REPEATS} runs of {CHUNK} setpoints each')
     print('DynamicsChain.step per setpoint (baseline: the vectorized cores on one-sample arrays):')
-    baseline = ArraySteps(machine)
-    for label, samples in (('cutting (tip in the soil)', in_soil), ('above the ground', above)):
+    baseline, reused = ArraySteps(machine), DynamicsChain(machine, reuse_result=True)
+    for label, samples in (('cutting', in_soil), ('above the ground', above)):
         start = int(samples[samples.size // 2])
-        row(label, per_setpoint_s(chain, columns, start), per_setpoint_s(baseline, columns, start))
+        baseline_s = per_setpoint_s(baseline, columns, start)
+        row(label, per_setpoint_s(chain, columns, start), baseline_s)
+        row(f'{label}, reuse_result', per_setpoint_s(reused, columns, start), baseline_s)
 
     model = HydraulicModel.from_machine(machine)
     inputs = (whole.cylinders.force_n, whole.cylinders.velocity_m_s, whole.joint_torque_n_m,
@@ -114,8 +118,11 @@ def main() -> int:
     floats = [a[:, middle].tolist() for a in inputs]
     one_sample = [a[:, middle] for a in inputs]
     print('hydraulics core on one sample (baseline: evaluate on 1-D arrays):')
-    row('evaluate_sample', best_s(lambda: evaluate_sample(model, *floats), 500),
-        best_s(lambda: evaluate(model, *one_sample), 500))
+    baseline_s = best_s(lambda: evaluate(model, *one_sample), 500)
+    row('evaluate_sample (arrays out)', best_s(lambda: evaluate_sample(model, *floats), 500),
+        baseline_s)
+    row('sample_values (floats out)', best_s(lambda: sample_values(model, *floats), 500),
+        baseline_s)
 
     dynamics = InverseDynamics(machine)
     samples = time_s.size

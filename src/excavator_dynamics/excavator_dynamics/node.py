@@ -76,7 +76,8 @@ class DynamicsNode(Node):
 
     def _use_machine(self, machine) -> None:
         self._machine = machine
-        self._stream = SetpointStream(DynamicsChain(machine))
+        # Each result is published before the next setpoint: the chain may refill one.
+        self._stream = SetpointStream(DynamicsChain(machine, reuse_result=True))
         self._limits = SetpointLimits.from_parameters(machine, self._bounds)
         self._payload_frame = payload_frame(machine)
         # One message per topic, refilled for every setpoint (publish serializes it at once).

@@ -5,6 +5,7 @@ floats one setpoint at a time. Streams go through the soil's entry and exit, a f
 carried as payload, the return and a second dig, on both machine descriptions and every soil.
 """
 
+from copy import deepcopy
 from dataclasses import fields
 
 from excavator_description import load_machine
@@ -57,6 +58,16 @@ def test_chain_step_equals_evaluate_through_entry_exit_payload_and_return(name, 
                                   whole.joint_torque_n_m)
     assert_same_fields([s.soil for s in stepped], whole.soil, 'soil')
     assert_same_fields([s.cylinders for s in stepped], whole.cylinders, 'cylinders')
+    # The node's chain refills one result: the same numbers, read before the next step.
+    reused, copies = DynamicsChain(machine, reuse_result=True), []
+    for n in range(samples.time_s.size):
+        result = reused.step(*(a[:, n] for a in arrays))
+        copies.append(deepcopy(result))
+    assert result is reused.step(*(a[:, 0] for a in arrays))
+    np.testing.assert_array_equal(np.hstack([c.joint_torque_n_m for c in copies]),
+                                  whole.joint_torque_n_m)
+    assert_same_fields([c.soil for c in copies], whole.soil, 'reused soil')
+    assert_same_fields([c.cylinders for c in copies], whole.cylinders, 'reused cylinders')
 
 
 @pytest.mark.parametrize('name', sorted(MACHINES))

@@ -94,6 +94,18 @@ class CylinderSample:
 
     def states(self, joint_angles_rad, joint_rates_rad_s, joint_torques_n_m) -> CylinderStates:
         """Return the CylinderStates (arrays (cylinders, 1)) of one setpoint's floats."""
+        values, flags = self.values(joint_angles_rad, joint_rates_rad_s, joint_torques_n_m)
+        return self.of_arrays(np.array(values), np.array(flags))
+
+    @staticmethod
+    def of_arrays(values: np.ndarray, flags: np.ndarray) -> CylinderStates:
+        """Return the CylinderStates whose arrays are views of :meth:`values`' as arrays."""
+        length, speed, force = values.reshape(3, -1, 1)
+        flags = flags.reshape(-1, 2, 1)
+        return CylinderStates(length, speed, force, flags[:, 0], flags[:, 1])
+
+    def values(self, joint_angles_rad, joint_rates_rad_s, joint_torques_n_m) -> tuple:
+        """Return the states as floats: lengths, speeds, forces; flags within, singular each."""
         lengths, derivatives = self._linkage.lengths(joint_angles_rad)
         # cylinder_forces_n: the cylinders on one joint share its pressure.
         loads, areas = [0.0] * self._joints, []
@@ -110,10 +122,7 @@ class CylinderSample:
                           * math.copysign(1.0, derivative))
             flags.append(low <= length <= high)
             flags.append(singular)
-        count = len(lengths)
-        length, speed, force = np.array(lengths + speeds + forces).reshape(3, count, 1)
-        flags = np.array(flags).reshape(count, 2, 1)
-        return CylinderStates(length, speed, force, flags[:, 0], flags[:, 1])
+        return lengths + speeds + forces, flags
 
 
 def publishable(states: CylinderStates) -> np.ndarray:

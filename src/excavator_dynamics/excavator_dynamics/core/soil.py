@@ -93,13 +93,20 @@ class SoilForce:
         ``values`` are the float fields in order, the 2-vectors in two rows each (SAMPLE_*
         below); the fields are views of one array, so the whole costs two allocations.
         """
-        column = np.array(values)[:, None]
+        return cls.of_arrays(np.array(values), np.array((beyond_blade,)))
+
+    @classmethod
+    def of_arrays(cls, values: np.ndarray, beyond_blade: np.ndarray) -> 'SoilForce':
+        """Return the SoilForce whose arrays are views of :meth:`of_sample`'s as arrays."""
+        column = values[:, None]
         rows = list(column)  # each (1,), faster than one index a field
-        return cls(*rows[:8], np.array((beyond_blade,)), *rows[8:13], column[SAMPLE_TIP_FORCE],
-                   rows[15], rows[16], column[17:19])
+        return cls(*rows[:8], beyond_blade, *rows[8:13], column[SAMPLE_TIP_FORCE], rows[15],
+                   rows[16], column[17:19])
 
 
-# Rows of a sample's float fields (SoilForce's order without beyond_blade): those the torques use.
+# Rows of a sample's float fields (SoilForce's order without beyond_blade, two rows for each
+# 2-vector): how many, and those the torques use.
+SAMPLE_ROWS = len(SoilForce.__dataclass_fields__) + 1
 SAMPLE_TIP_FORCE, SAMPLE_PAYLOAD_MASS, SAMPLE_PAYLOAD_INERTIA = slice(13, 15), 15, 16
 
 
