@@ -8,7 +8,6 @@ bounded rate and counted on /diagnostics; no number made from them, nor a non-fi
 """
 
 from array import array
-from functools import reduce
 
 from diagnostic_msgs.msg import DiagnosticArray
 from excavator_description.input_checks import InputRejected, stamp_nanoseconds
@@ -18,7 +17,7 @@ from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_dynamics.core.setpoints import (
     checked_setpoint, DEFAULT_MAX_JOINT_ACCELERATION_RAD_S2, DEFAULT_MAX_JOINT_SPEED_RAD_S,
     NS_PER_S, SetpointLimits, SetpointStream)
-from excavator_dynamics.core.soil import soil_state_values
+from excavator_dynamics.core.soil import SOIL_STATE_FIELDS
 from excavator_msgs.msg import SoilState
 from excavator_ros_common.diagnostics import ERROR, OK, status, WARN
 from excavator_ros_common.node_main import run_node
@@ -79,7 +78,8 @@ class DynamicsNode(Node):
         # Each result is published before the next setpoint: the chain may refill one.
         self._stream = SetpointStream(DynamicsChain(machine, reuse_result=True))
         self._limits = SetpointLimits.from_parameters(machine, self._bounds)
-        self._payload_frame = payload_frame(machine)
+        self._soil_state_message = SoilState()
+        self._soil_state_message.header.frame_id = payload_frame(machine)
         # One message per topic, refilled for every setpoint (publish serializes it at once).
         self._torques = JointState(name=list(machine.joint_names))
         self._cylinders = JointState(name=list(machine.cylinder_names))
@@ -137,11 +137,13 @@ class DynamicsNode(Node):
         self._cylinder_pub.publish(message)
 
     def _soil_state(self, stamp, soil) -> SoilState:
-        state = SoilState()
-        state.header.stamp, state.header.frame_id = stamp, self._payload_frame
-        for path, values in soil_state_values(soil).items():
-            *parents, name = path.split('.')
-            setattr(reduce(getattr, parents, state), name, float(values[0]))
+        state = self._soil_state_message
+        state.header.stamp = stamp
+        for field, name in SOIL_STATE_FIELDS.items():
+            setattr(state, field, float(getattr(soil, name)[0]))
+        centroid = state.payload_centroid
+        centroid.x, centroid.y, centroid.z = plane_to_base_floats(
+            *soil.payload_centroid_m[:, 0].tolist())
         return state
 
     def _publish_diagnostics(self) -> None:
