@@ -30,7 +30,7 @@ from excavator_trajectory.core.quintic import rest_to_rest
 import numpy as np
 
 CHUNK = 100  # setpoints a timed run steps through
-REPEATS = 20
+REPEATS = 30
 
 
 class ArraySteps:
