@@ -10,7 +10,7 @@ from collections import deque
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from excavator_description.input_checks import (
-    check_finite_results, InputRejected, ordered_arrays, stamp_nanoseconds)
+    check_finite_results, InputRejected, ordered_floats, stamp_nanoseconds)
 from excavator_hydraulics.core.diagnostics import input_report, margin_reports, Thresholds
 from excavator_hydraulics.core.hydraulics import HydraulicModel
 from excavator_hydraulics.core.outputs import ratings, sample_figures
@@ -24,7 +24,6 @@ from excavator_ros_common.parameters import (
 from excavator_ros_common.topics import (
     CYLINDER_TOPIC, DIAGNOSTICS_TOPIC, HYDRAULIC_RATINGS_TOPIC, HYDRAULIC_STATE_TOPIC,
     NAMESPACE, STREAM_DEPTH, TORQUE_TOPIC)
-import numpy as np
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import JointState
@@ -79,12 +78,15 @@ class HydraulicsNode(Node):
         self._joint_names = list(machine.joint_names)
         self._cylinder_names = list(machine.cylinder_names)
         self._names = {'torques': self._joint_names, 'cylinders': self._cylinder_names}
+        # One message refilled for every sample (publish serializes it at once).
+        self._state = HydraulicState(cylinder_names=self._cylinder_names,
+                                     joint_names=self._joint_names)
         self._ratings_pub.publish(HydraulicRatings(cylinder_names=self._cylinder_names,
                                                    **ratings(self._model)))
 
     def _take(self, side, message: JointState) -> None:
         try:
-            checked = ordered_arrays(message.name, self._names[side], {
+            checked = ordered_floats(message.name, self._names[side], {
                 'velocity': message.velocity, 'effort': message.effort})
             stamp_ns = stamp_nanoseconds(message.header.stamp)
         except InputRejected as error:  # each log call throttles on its own
@@ -104,8 +106,7 @@ class HydraulicsNode(Node):
     def _answer(self, stamp, torques, cylinders) -> None:
         sample = (cylinders['effort'], cylinders['velocity'], torques['effort'],
                   torques['velocity'])
-        with np.errstate(over='ignore', invalid='ignore'):  # an overflow is refused below
-            figures = sample_figures(self._model, *sample)
+        figures = sample_figures(self._model, *sample)  # floats: an overflow is refused below
         try:
             check_finite_results(figures)
         except InputRejected as error:
@@ -113,9 +114,10 @@ class HydraulicsNode(Node):
             self.get_logger().error(f'paired sample refused: {error}',
                                     throttle_duration_sec=LOG_THROTTLE_S)
             return
-        message = HydraulicState(cylinder_names=self._cylinder_names,
-                                 joint_names=self._joint_names, **message_fields(figures))
+        message = self._state
         message.header.stamp = stamp
+        for name, value in message_fields(figures).items():
+            setattr(message, name, value)
         self._state_pub.publish(message)
         self._window.append(sample)
         self._counts['answered'] += 1

@@ -34,7 +34,7 @@ def test_extending_cylinders_total_their_cap_flows_through_pump_and_engine():
     assert sample['total_joint_power_w'] == pytest.approx(float(torque @ rate), rel=1e-12)
     np.testing.assert_allclose(sample['flow_demand_m3_s'], math.pi / 4 * bores ** 2 * speeds,
                                rtol=1e-12)
-    assert sample['cavitating'].tolist() == [False] * 3
+    assert sample['cavitating'] == [False] * 3
 
 
 def test_one_sample_equals_its_column_of_the_vectorized_figures():

@@ -8,8 +8,9 @@ import numpy as np
 def message_fields(figures: dict) -> dict:
     """Return ``figures`` as a message's keyword arguments, by the field each one fills.
 
-    A float array fills a float64[] field (as ``array('d')``, which rclpy takes without checking
-    each value), a bool array a bool[] field (as a list), a float a float64 field.
+    A float array or list fills a float64[] field (as ``array('d')``, which rclpy takes without
+    checking each value), a bool array or list a bool[] field (as a list), a float a float64
+    field.
     """
     return {name: _field(values) for name, values in figures.items()}
 
@@ -17,6 +18,8 @@ def message_fields(figures: dict) -> dict:
 def _field(values):
     if isinstance(values, float):
         return values
+    if isinstance(values, list):
+        return values if values and isinstance(values[0], bool) else array('d', values)
     if values.dtype == bool:
         return values.tolist()
     return array('d', np.asarray(values, dtype=float))

@@ -1,12 +1,13 @@
 """What hydraulics_node publishes: each sample's figures and the machine's ratings, by field.
 
 The keys are the fields of excavator_msgs' HydraulicState and HydraulicRatings, so the node and
-the offline replay only copy them. :func:`sample_figures` is the node's one call per setpoint;
-:func:`figures` is the same over N samples at once (the replay's), and the two are equal.
+the offline replay only copy them. :func:`sample_figures` is the node's one call per setpoint,
+in plain floats; :func:`figures` is the same over N samples at once (the replay's), and the two
+are equal to the last bit.
 """
 
 from . import power
-from .hydraulics import evaluate
+from .hydraulics import evaluate, sample_values
 
 # HydraulicState's arrays per cylinder, bool flags per cylinder, per joint, and per-sample totals.
 PER_CYLINDER = ('fed_chamber_pressure_pa', 'return_chamber_pressure_pa',
@@ -36,25 +37,33 @@ def sample_totals(model, state) -> dict:
     The pump delivers each sample's sum of flow demands at the supply pressure; the engine
     gives that power through the pump's and the drive's efficiencies.
     """
-    flow = state.total_flow_m3_s
+    return _totals(model, state.total_joint_power_w, state.total_cylinder_power_w,
+                   state.total_flow_m3_s)
+
+
+def _totals(model, joint_power_w, cylinder_power_w, flow_m3_s) -> dict:
     return {
-        'total_joint_power_w': state.total_joint_power_w,
-        'total_flow_demand_m3_s': flow,
-        'hydraulic_power_w': state.total_cylinder_power_w,
+        'total_joint_power_w': joint_power_w,
+        'total_flow_demand_m3_s': flow_m3_s,
+        'hydraulic_power_w': cylinder_power_w,
         'engine_power_w': power.engine_power_w(
-            power.supply_power_w(model.supply_pressure_pa, flow),
+            power.supply_power_w(model.supply_pressure_pa, flow_m3_s),
             model.pump_overall_efficiency, model.drive_efficiency),
     }
 
 
 def sample_figures(model, force_n, velocity_m_s, torque_n_m, rate_rad_s) -> dict:
-    """Return one sample's HydraulicState figures: 1-D per cylinder or joint, floats for totals.
+    """Return one sample's HydraulicState figures: lists per cylinder or joint, floats for totals.
 
-    The inputs are one sample's 1-D arrays; the result equals column 0 of :func:`figures`.
+    The inputs are one sample's sequences of floats; computed in plain floats
+    (``hydraulics.sample_values``), the result is column 0 of :func:`figures` to the last bit.
     """
-    return {name: values[..., 0] if values.ndim > 1 else float(values[0])
-            for name, values in figures(model, force_n, velocity_m_s, torque_n_m,
-                                        rate_rad_s).items()}
+    values = sample_values(model, force_n, velocity_m_s, torque_n_m, rate_rad_s)
+    result = {name: values[STATE_NAMES.get(name, name)]
+              for name in PER_CYLINDER + FLAGS + PER_JOINT}
+    result.update(_totals(model, values['total_joint_power_w'],
+                          values['total_cylinder_power_w'], values['total_flow_m3_s']))
+    return result
 
 
 def ratings(model) -> dict:
