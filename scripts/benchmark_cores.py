@@ -5,8 +5,8 @@
    at 1 kHz, in the soil and above it, against the same setpoints through the vectorized cores
    on one-sample arrays (goal: under 30 us); with ``reuse_result`` as dynamics_node runs it.
 2. The hydraulics core on one sample: ``evaluate_sample`` (a HydraulicState of one sample) and
-   ``sample_values`` (its fields as floats, the node's path) against ``evaluate`` on 1-D arrays
-   (goal: under 15 us).
+   ``outputs.sample_figures`` (the message's figures in floats, hydraulics_node's one call)
+   against ``evaluate`` on 1-D arrays (goal: under 15 us).
 3. The vectorized paths over the whole cycle (10,001 samples), per sample: torques (goal: stay
    at about 0.2 us), the whole dynamics chain, the hydraulics chain.
 
@@ -24,8 +24,8 @@ from excavator_dynamics.core.inverse_dynamics import InverseDynamics
 from excavator_dynamics.core.kinematics import tip_state
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_dynamics.core.soil import cut_progress, cutting_depth, tip_forces
-from excavator_hydraulics.core.hydraulics import (
-    evaluate, evaluate_sample, HydraulicModel, sample_values)
+from excavator_hydraulics.core.hydraulics import evaluate, evaluate_sample, HydraulicModel
+from excavator_hydraulics.core.outputs import sample_figures
 from excavator_trajectory.core.quintic import rest_to_rest
 import numpy as np
 
@@ -121,7 +121,7 @@ def main() -> int:
     baseline_s = best_s(lambda: evaluate(model, *one_sample), 500)
     row('evaluate_sample (arrays out)', best_s(lambda: evaluate_sample(model, *floats), 500),
         baseline_s)
-    row('sample_values (floats out)', best_s(lambda: sample_values(model, *floats), 500),
+    row('sample_figures (floats, the node)', best_s(lambda: sample_figures(model, *floats), 500),
         baseline_s)
 
     dynamics = InverseDynamics(machine)
