@@ -7,8 +7,9 @@ refused or failed run leaves the directory as it was and a rerun is not refused.
 import json
 
 from excavator_bringup.bag_io import BagReader
-
+from excavator_description import load_description_tree
 from test_offline_replay import _dig, _offline_replay, _write_bag
+import yaml
 
 
 def _assert_refused_leaving_nothing(tmp_path, result, words):
@@ -56,3 +57,21 @@ def test_two_setpoints_with_one_stamp_are_answered_and_sized_by_the_latest(tmp_p
     summaries = [json.loads((tmp_path / d / 'summary.json').read_text())
                  for d in ('out', 'out_once')]
     assert summaries[0] == summaries[1]
+
+
+def test_a_machine_no_bore_can_size_is_refused_in_one_line(tmp_path):
+    """A tank pressure of 98 % of supply leaves no annulus area that pulls: no bore, no report.
+
+    p_s (1 - rho^2) - p_t < 0 for every rod ratio rho above 0.14, so the pull's bore is not
+    finite; the sizing refuses the design instead of an uncaught traceback.
+    """
+    tree = load_description_tree()
+    tree['hydraulics'].update(supply_pressure_pa=5.0e6, tank_pressure_pa=4.9e6,
+                              relief_pressure_pa=6.0e6)
+    machine_file = tmp_path / 'machine.yaml'
+    machine_file.write_text(yaml.safe_dump(tree))
+    _write_bag(tmp_path / 'in', _dig(cycle_time_s=0.5))
+    result = _offline_replay(tmp_path / 'in', '--output-dir', tmp_path / 'out',
+                             '--machine-file', machine_file, cwd=tmp_path)
+    machine_file.unlink()
+    _assert_refused_leaving_nothing(tmp_path, result, 'no bore feasible')

@@ -37,6 +37,7 @@ from excavator_description import MachineDescriptionError
 from excavator_description.input_checks import bounded_reason, check_within, InputRejected
 from excavator_description.params_file import node_parameters
 from excavator_dynamics.core.setpoints import SetpointLimits
+from excavator_hydraulics.core.sizing import NoFeasibleBore
 from excavator_ros_common.node_main import StopFlag
 from excavator_ros_common.topics import (
     CYLINDER_TOPIC, DEFAULT_NAMESPACE, HYDRAULIC_STATE_TOPIC, JOINT_STATES_TOPIC, qualified,
@@ -360,7 +361,8 @@ def main(argv=None):
     if args.offline:  # no live stack, so no domain, no signals to supervise
         try:
             offline_report(args, output)
-        except (KeyError, MachineDescriptionError, OSError, InputRejected) as error:
+        except (KeyError, MachineDescriptionError, NoFeasibleBore, OSError,
+                InputRejected) as error:
             sys.exit(f'dig_cycle: {error}')
         return
     stop = StopFlag(STOP_SIGNALS)
@@ -380,7 +382,7 @@ def main(argv=None):
                 raise
             recorded = _recorded_setpoints(bag, _namespace(args.namespace))  # too short to report
         complete = write_status(output / 'report', recorded, planned, stop.signum)
-    except (ExecutableNotFound, BagError, KeyError, MachineDescriptionError,
+    except (ExecutableNotFound, BagError, KeyError, MachineDescriptionError, NoFeasibleBore,
             OSError) as error:
         sys.exit(f'dig_cycle: {error}')
     finally:

@@ -23,6 +23,7 @@ from excavator_description import load_machine, MachineDescriptionError
 from excavator_dynamics.core.setpoints import (
     DEFAULT_MAX_JOINT_ACCELERATION_RAD_S2, DEFAULT_MAX_JOINT_SPEED_RAD_S, SetpointLimits)
 from excavator_hydraulics.core.cycle import time_scaled_cycle
+from excavator_hydraulics.core.sizing import NoFeasibleBore
 from excavator_ros_common.topics import DEFAULT_NAMESPACE
 import numpy as np
 
@@ -96,7 +97,7 @@ def main(argv=None):
             report = write_cycle_report(machine, analysis, staging, progress=progress,
                                         cycle_for=time_scaled_cycle(analysis.inputs))
         print(report)
-    except (BagError, MachineDescriptionError, OSError, ValueError) as error:
+    except (BagError, MachineDescriptionError, NoFeasibleBore, OSError, ValueError) as error:
         print(f'offline_replay: {" ".join(str(error).split())}', file=sys.stderr)
         sys.exit(2)
     stamps_ns = setpoints.stamps_ns

@@ -7,6 +7,7 @@ import sys
 from excavator_description import load_machine, MachineDescriptionError
 from excavator_description.input_checks import bounded_reason
 from excavator_hydraulics.core.cycle import load_npz, time_scaled_cycle
+from excavator_hydraulics.core.sizing import NoFeasibleBore
 from excavator_hydraulics.report import write_report
 
 
@@ -31,7 +32,7 @@ def main(argv=None):
     except OSError as error:
         print(f'sizing_report: {error.filename}: {error.strerror}', file=sys.stderr)
         return 2
-    except (MachineDescriptionError, ValueError, ArithmeticError) as error:
+    except (MachineDescriptionError, ValueError, NoFeasibleBore) as error:
         print(f'sizing_report: {bounded_reason(" ".join(str(error).split()))}', file=sys.stderr)
         return 2
     print(f"sizing_report: wrote {Path(args.output_dir) / summary['files']['report']}")

@@ -82,7 +82,7 @@ def test_a_cylinder_that_carries_no_force_has_no_optimal_bore(model, cycle):
 
 def test_a_tank_pressure_near_supply_leaves_no_bore_for_a_pull(model, cycle):
     # 14 MPa on the cap against 14.5 MPa on 64 % of it: no bore holds any pull.
-    with pytest.raises(ArithmeticError, match='no bore feasible'):
+    with pytest.raises(sizing.NoFeasibleBore, match='no bore feasible'):
         sizing.optimal_bores_m(replace(model, tank_pressure_pa=14e6), with_forces(cycle, -1e3))
 
 

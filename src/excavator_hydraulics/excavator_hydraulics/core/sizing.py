@@ -28,6 +28,10 @@ CYCLE_TIME_TOLERANCE_S = 1e-9
 LARGEST_BORE_M = schema.field_for('cylinders.*.bore_m').high
 
 
+class NoFeasibleBore(ArithmeticError):
+    """No cylinder bore holds the cycle's loads at the machine's pressures: a design to refuse."""
+
+
 @dataclass(frozen=True)
 class SizingRules:
     """What sizing needs beyond the hydraulic model: the size series and the buckling rule."""
@@ -76,14 +80,14 @@ def optimal_bores_m(model: HydraulicModel, inputs: CycleInputs) -> np.ndarray:
     supply, tank = model.supply_pressure_pa, model.tank_pressure_pa
     pull_pressure = supply * annulus_share - tank
     for i in np.flatnonzero((pull > 0.0) & (pull_pressure <= 0.0)):
-        raise ArithmeticError(f'bore of cylinder {i}: tank pressure {tank:.3g} Pa on the return '
-                              'side leaves no bore feasible for its pull')
+        raise NoFeasibleBore(f'bore of cylinder {i}: tank pressure {tank:.3g} Pa on the return '
+                             'side leaves no bore feasible for its pull')
     with np.errstate(divide='ignore', invalid='ignore'):
         pull_area = np.where(pull > 0.0, pull / pull_pressure, 0.0)
     push_area = push / (supply - tank * annulus_share)
     bore = valves.orifice_diameter_m(np.maximum(push_area, pull_area))
     for i in np.flatnonzero(bore > LARGEST_BORE_M):
-        raise ArithmeticError(
+        raise NoFeasibleBore(
             f'bore of cylinder {i}: a peak force of {max(push[i], pull[i]):.3g} N needs a bore '
             f'above {LARGEST_BORE_M:.3g} m; no cylinder is that large')
     return np.where(bore > 0.0, bore, math.nan)
