@@ -1,12 +1,10 @@
 """Fixtures for topic-level tests: installed nodes as processes, and a test node."""
 
 import os
-import threading
 
 from excavator_bringup import processes
 import pytest
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from topic_support import spun_node
 
 assert os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE') == 'LOCALHOST', \
     'run the tests through scripts/test.sh: DDS must stay on this machine'
@@ -31,15 +29,5 @@ def launch(tmp_path):
 @pytest.fixture
 def test_node():
     """An rclpy node spun in a background thread, in a context of its own."""
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node('topic_test', context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
-    yield node
-    executor.shutdown()
-    node.destroy_node()
-    rclpy.shutdown(context=context)
-    thread.join(timeout=5.0)
+    with spun_node() as node:
+        yield node

@@ -1,7 +1,9 @@
 """The main job end to end: the stack as processes, its bag, and the report it writes."""
 
 import json
+import os
 from pathlib import Path
+import signal
 import subprocess
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -10,14 +12,18 @@ from excavator_bringup.bag_setpoints import read_bag_setpoints, stamp_ordered
 from excavator_bringup.cycle_report import analyse, dig_report, planned_dig
 from excavator_bringup.dig_cycle import trajectory_parameters
 from excavator_bringup.processes import find_executable
+from excavator_checker.core.feasibility import Checker
 from excavator_description import load_description_tree, load_machine
 from excavator_dynamics.core.setpoints import SetpointLimits
 from excavator_msgs.msg import HydraulicState
+from excavator_msgs.srv import CheckTrajectory
 import numpy as np
 import pytest
+from rclpy.duration import Duration
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
-from topic_support import typestore_with_our_messages, urdf_links, wait_for
+from topic_support import spun_node, typestore_with_our_messages, urdf_links, wait_for
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 import yaml
 
 CYCLE_TIME_S = 2.0
@@ -35,24 +41,67 @@ def _params_file(tmp_path: Path) -> Path:
     tree = yaml.safe_load((share / 'share/excavator_bringup/config/dig_cycle.yaml').read_text())
     tree['/**/trajectory_node']['ros__parameters']['cycle_time_s'] = CYCLE_TIME_S
     tree['/**']['ros__parameters']['machine.soil.preset'] = SOIL_PRESET
+    # dynamics_node, bag_recorder and the planner of _run_dig_cycle, once it has its answer.
+    tree['/**/trajectory_node']['ros__parameters']['wait_for_subscribers'] = 3
     path = tmp_path / 'params.yaml'
     path.write_text(yaml.safe_dump(tree))
     return path
 
 
+def _planned_trajectory(params) -> JointTrajectory:
+    """Return the file's dig as a planner's JointTrajectory: one point per planned setpoint."""
+    samples = planned_dig(trajectory_parameters(params))
+    return JointTrajectory(joint_names=list(load_machine().joint_names), points=[
+        JointTrajectoryPoint(positions=list(q), velocities=list(v), accelerations=list(a),
+                             time_from_start=Duration(nanoseconds=round(t * 1e9)).to_msg())
+        for t, q, v, a in zip(samples.time_s, samples.position_rad.T,
+                              samples.velocity_rad_s.T, samples.acceleration_rad_s2.T)])
+
+
+def _ask_and_release(process, request):
+    """Return the run's checker's answer to ``request``, then let its trajectory_node start.
+
+    trajectory_node waits for a third setpoint subscriber, made here once the answer is in, so
+    the run cannot end before its checker has answered. Returns when the run has ended.
+    """
+    with spun_node('planner') as node:
+        client = node.create_client(CheckTrajectory, '/excavator/check_trajectory')
+        assert wait_for(lambda: client.service_is_ready() or process.poll() is not None,
+                        90.0) and process.poll() is None, 'no check_trajectory in the run'
+        future = client.call_async(CheckTrajectory.Request(trajectory=request))
+        assert wait_for(future.done, 90.0), "no answer from the run's trajectory_checker"
+        node.create_subscription(JointTrajectory, '/excavator/joint_setpoints',
+                                 lambda _: None, 10)
+        process.wait(timeout=120)
+        return future.result()
+
+
 def _run_dig_cycle(tmp_path):
     output, params = tmp_path / 'run', _params_file(tmp_path)
-    result = subprocess.run(
-        [find_executable('excavator_bringup', 'dig_cycle'), '--output-dir', str(output),
-         '--params-file', str(params), '--no-sweep'],
-        capture_output=True, text=True, timeout=120, start_new_session=True)
+    logs = [tmp_path / f'dig_cycle.{name}' for name in ('stdout', 'stderr')]
+    with open(logs[0], 'w') as stdout, open(logs[1], 'w') as stderr:
+        process = subprocess.Popen(
+            [find_executable('excavator_bringup', 'dig_cycle'), '--output-dir', str(output),
+             '--params-file', str(params), '--no-sweep', '--checker'],
+            stdout=stdout, stderr=stderr, text=True, start_new_session=True)
+        try:
+            answer = _ask_and_release(process, _planned_trajectory(params))
+        finally:
+            if process.poll() is None:  # a failed request: the stack stops as on Ctrl-C
+                os.killpg(process.pid, signal.SIGINT)
+                process.wait(timeout=60)
+    result = subprocess.CompletedProcess(process.args, process.returncode,
+                                         *(path.read_text() for path in logs))
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    return output, result, params
+    return output, result, params, answer
 
 
 @pytest.fixture(scope='module')
 def recorded(tmp_path_factory):
-    """One live dig cycle for the module's tests: (output dir, completed process, params)."""
+    """One live dig cycle for the module's tests, with the checker's answer to its dig.
+
+    (output dir, completed process, params file, CheckTrajectory response)
+    """
     return _run_dig_cycle(tmp_path_factory.mktemp('dig_cycle'))
 
 
@@ -67,7 +116,7 @@ def _bag_messages(bag_path, topic):
 
 
 def test_dig_cycle_records_every_message_and_reports_what_the_cores_compute(recorded, tmp_path):
-    output, result, params_file = recorded
+    output, result, params_file, _ = recorded
     assert 'dig cycle complete' in result.stdout and '| peak cylinder force (kN) |' in \
         result.stdout
     report = output / 'report'
@@ -95,6 +144,24 @@ def test_dig_cycle_records_every_message_and_reports_what_the_cores_compute(reco
     printed = dig_report(machine, trajectory, planned, planned.time_s * 1e9, tmp_path,
                          sweep=False, progress=False)
     assert printed in result.stdout
+
+
+def test_the_checker_of_a_dig_cycle_run_answers_for_the_machine_of_its_file(
+        recorded):
+    _, result, params_file, answer = recorded
+    request = _planned_trajectory(params_file)
+    rate_hz = trajectory_parameters(params_file)['publish_rate_hz']
+
+    def core(machine):
+        return Checker(machine, SetpointLimits.from_machine(machine), rate_hz).check(
+            request.joint_names, request.points)
+    expected = core(load_machine(overrides={'soil.preset': SOIL_PRESET}))
+    assert (answer.feasible, list(answer.violations), answer.shortest_duration_s,
+            answer.limited_by) == (expected.feasible, expected.violations,
+                                   expected.shortest_duration_s, expected.limited_by)
+    # The soil of the file shows in the answer: the reference machine's differs.
+    assert core(load_machine()).violations != expected.violations
+    assert '[trajectory_checker]' in result.stdout and 'Traceback' not in result.stdout
 
 
 def test_every_frame_a_node_publishes_is_a_link_of_the_installed_urdf(recorded):

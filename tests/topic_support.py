@@ -1,10 +1,14 @@
 """Helpers for topic-level tests."""
 
+from contextlib import contextmanager
 from pathlib import Path
+import threading
 import time
 from xml.etree import ElementTree
 
 from ament_index_python.packages import get_package_share_directory
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
 
@@ -16,6 +20,25 @@ def wait_for(condition, timeout_s, period_s=0.05):
             return True
         time.sleep(period_s)
     return condition()
+
+
+@contextmanager
+def spun_node(name: str = 'topic_test'):
+    """Yield an rclpy node spun in a background thread, in a context of its own."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node(name, context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        yield node
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+        thread.join(timeout=5.0)
 
 
 def _urdf_root():

@@ -15,6 +15,7 @@
   <exec_depend>excavator_trajectory</exec_depend>
   <exec_depend>excavator_dynamics</exec_depend>
   <exec_depend>excavator_hydraulics</exec_depend>
+  <exec_depend>excavator_checker</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>

@@ -19,3 +19,5 @@
   ros__parameters: {}
 /**/dynamics_node:
   ros__parameters: {}
+/**/trajectory_checker:            # started by dig_cycle --checker, or checker:=true
+  ros__parameters: {}               # sample_rate_hz: trajectory_node's publish_rate_hz, given

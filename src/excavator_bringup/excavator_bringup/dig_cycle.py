@@ -31,8 +31,8 @@ from excavator_bringup.bag_setpoints import read_bag_setpoints, stamp_ordered
 from excavator_bringup.cycle_report import dig_report, planned_dig
 from excavator_bringup.processes import ExecutableNotFound, ros_arguments, ros_env, start
 from excavator_bringup.stack import (
-    ARGUMENTS, BAG_DIRECTORY, DONE_TEXT, fresh_output_dir, MACHINE_NODES, stack_machine,
-    stack_parameters, started_nodes, TRAJECTORY)
+    ARGUMENTS, DONE_TEXT, fresh_output_dir, MACHINE_NODES, run_values, setpoint_rate_hz,
+    stack_machine, stack_parameters, started_nodes, TRAJECTORY)
 from excavator_description import MachineDescriptionError
 from excavator_description.input_checks import bounded_reason, check_within, InputRejected
 from excavator_description.params_file import node_parameters
@@ -76,6 +76,7 @@ def _arguments(argv):
     parser.add_argument('--output-dir', default=None, help=ARGUMENTS['output_dir'])
     parser.add_argument('--mode', choices=('once', 'repeat'), default='once',
                         help=ARGUMENTS['mode'])
+    parser.add_argument('--checker', action='store_true', help=ARGUMENTS['checker'])
     parser.add_argument('--no-sweep', action='store_true',
                         help='skip the shortest-cycle-time search in the report')
     parser.add_argument('--domain-id', type=int, choices=range(0, 233), metavar='ID',
@@ -207,9 +208,10 @@ def run_stack(args, output: Path, domain_id: int, stop: StopFlag) -> Path:
     env = ros_env(domain_id)
     logs = output / 'logs'
     logs.mkdir(parents=True)
-    bag = output / BAG_DIRECTORY
-    values = {'mode': args.mode, 'machine_file': args.machine_file, 'bag_path': str(bag)}
-    nodes = started_nodes(record=True)
+    values = run_values({'mode': args.mode, 'machine_file': args.machine_file,
+                         'params_file': args.params_file, 'output_dir': str(output)})
+    bag = Path(values['bag_path'])
+    nodes = started_nodes(record=True, checker=args.checker)
     processes = {}
     streamed = threading.Event()
     streams = []
@@ -355,6 +357,7 @@ def main(argv=None):
         sys.exit(f'dig_cycle: {output} already exists; choose another --output-dir')
     try:  # an unreadable file is refused before anything starts
         trajectory_parameters(args.params_file)
+        setpoint_rate_hz(args.params_file)
     except MachineDescriptionError as error:
         print(f'dig_cycle: {bounded_reason(" ".join(str(error).split()))}', file=sys.stderr)
         sys.exit(2)

@@ -2,17 +2,20 @@
 
 Both read this one declaration, so the command and the launch file cannot drift apart. A node's
 ``arguments`` maps its ROS parameters to the stack's arguments (``ARGUMENTS``), whose string
-values each front end supplies (dig_cycle's options, the launch arguments once resolved).
+values each front end supplies (dig_cycle's options, the launch arguments once resolved), with
+the values derived from them (``run_values``).
 """
 
 from dataclasses import dataclass, field
 from datetime import datetime
+import os
 
 from excavator_description import load_machine, Machine, MachineDescriptionError
 from excavator_description.params_file import machine_settings, node_parameters
 from excavator_description.urdf import machine_urdf
 from excavator_dynamics.core.setpoints import DEFAULT_MAX_JOINT_SPEED_RAD_S
 from excavator_ros_common.topics import NAMESPACE
+from excavator_trajectory.core.quintic import REFERENCE_RATE_HZ
 
 # The stack's arguments, with their help; dig_cycle options and launch arguments of these names.
 ARGUMENTS = {
@@ -22,6 +25,7 @@ ARGUMENTS = {
     'namespace': f'namespace of every node and topic (default {NAMESPACE})',
     'output_dir': 'new directory for the bag, logs and report (default: a fresh timestamped one)',
     'record': 'record the stack to OUTPUT_DIR/bag (true or false)',
+    'checker': 'start trajectory_checker too, serving check_trajectory to planners (false)',
 }
 # The text trajectory_node logs once its single dig is published: the stack may stop then.
 DONE_TEXT = 'dig cycle complete'
@@ -35,9 +39,9 @@ class StackNode:
     package: str
     executable: str
     params_file: bool = True
-    # ROS parameter name -> stack argument (or 'bag_path': OUTPUT_DIR/bag) giving its value.
+    # ROS parameter name -> stack argument or derived value (``run_values``) giving its value.
     arguments: dict = field(default_factory=dict)
-    recording: bool = False  # started only when recording
+    switch: str = ''  # the true/false stack argument it is started by; '' : always started
 
 
 MACHINE = {'machine_file': 'machine_file'}
@@ -45,23 +49,56 @@ NODES = (
     StackNode('excavator_dynamics', 'dynamics_node', arguments=MACHINE),
     StackNode('excavator_hydraulics', 'hydraulics_node', arguments=MACHINE),
     StackNode('excavator_bringup', 'bag_recorder', params_file=False,
-              arguments={'output_path': 'bag_path'}, recording=True),
+              arguments={'output_path': 'bag_path'}, switch='record'),
+    # Samples requests on the setpoints' grid: trajectory_node's rate, never a second number.
+    StackNode('excavator_checker', 'trajectory_checker',
+              arguments={**MACHINE, 'sample_rate_hz': 'setpoint_rate_hz'}, switch='checker'),
     StackNode('excavator_trajectory', 'trajectory_node',
               arguments={**MACHINE, 'mode': 'mode'}),
 )
 # The node whose end of the dig ends a `once` run.
 TRAJECTORY = 'trajectory_node'
-# The nodes whose machine the report is for (they must run the same one).
-MACHINE_NODES = ('dynamics_node', 'hydraulics_node')
+# The nodes whose machine the report is for, and the checker: they must run the same one.
+MACHINE_NODES = ('dynamics_node', 'hydraulics_node', 'trajectory_checker')
+CHECKER = 'trajectory_checker'
 
 
-def started_nodes(record: bool) -> tuple[StackNode, ...]:
+def started_nodes(record: bool, checker: bool = False) -> tuple[StackNode, ...]:
     """Return the nodes a run starts, in start order (the trajectory last, once all listen)."""
-    return tuple(node for node in NODES if record or not node.recording)
+    switches = {'': True, 'record': record, 'checker': checker}
+    return tuple(node for node in NODES if switches[node.switch])
+
+
+def switched_on(text: str) -> bool:
+    """Return whether a true/false stack argument's text (a launch argument's) is true."""
+    return text.strip().lower() in ('true', '1')
+
+
+def setpoint_rate_hz(params_file: str) -> float:
+    """Return trajectory_node's publish_rate_hz in ``params_file`` (or its default).
+
+    The checker is given it as its sample_rate_hz; a file that sets that too is refused, so the
+    rate is one number in one place.
+    """
+    if 'sample_rate_hz' in node_parameters(params_file, CHECKER):
+        raise MachineDescriptionError(
+            f"{params_file}: {CHECKER} samples at trajectory_node's publish_rate_hz; "
+            'leave its sample_rate_hz out')
+    return float(node_parameters(params_file, TRAJECTORY).get('publish_rate_hz',
+                                                              REFERENCE_RATE_HZ))
+
+
+def run_values(arguments: dict) -> dict:
+    """Return the stack's argument values with the ones derived from them.
+
+    ``bag_path`` is OUTPUT_DIR/bag, ``setpoint_rate_hz`` trajectory_node's rate in PARAMS_FILE.
+    """
+    return {**arguments, 'bag_path': os.path.join(arguments['output_dir'], BAG_DIRECTORY),
+            'setpoint_rate_hz': setpoint_rate_hz(arguments['params_file'])}
 
 
 def stack_parameters(node: StackNode, values: dict) -> dict:
-    """Return {parameter: value} of ``node`` from the stack's argument ``values``.
+    """Return {parameter: value} of ``node`` from the stack's ``run_values``.
 
     An empty value is left out, so the parameter file's (or the node's default) applies.
     """
@@ -74,10 +111,10 @@ def stack_machine(params_file: str, machine_file: str = '') -> Machine:
 
     They must run the same one (the report and the robot description are for one machine).
     """
-    dynamics, hydraulics = (machine_settings(params_file, name) for name in MACHINE_NODES)
-    if dynamics != hydraulics:
+    dynamics, *others = (machine_settings(params_file, name) for name in MACHINE_NODES)
+    if any(other != dynamics for other in others):
         raise MachineDescriptionError(
-            f'{params_file}: dynamics_node and hydraulics_node run different machines')
+            f'{params_file}: {", ".join(MACHINE_NODES)} run different machines')
     path, overrides = dynamics
     return load_machine(machine_file or path or None, overrides)
 

@@ -1,7 +1,8 @@
 """Launch the stack on a full install: ``ros2 launch excavator_bringup dig_cycle.launch.py``.
 
 Arguments (see ``--show-args``): mode, machine_file, params_file, namespace, output_dir (a
-fresh timestamped directory by default), record, rviz. Once they are resolved, the nodes and
+fresh timestamped directory by default), record, checker (trajectory_checker too, serving
+check_trajectory for planners; false by default), rviz. Once they are resolved, the nodes and
 their parameters come from excavator_bringup.stack, the declaration the dig_cycle command reads
 too, with the same values: an empty argument leaves the parameter file's value. A ``once`` run
 shuts launch down when trajectory_node reports the end of its dig (after a grace period for the
@@ -18,7 +19,7 @@ launch.event_handlers OnProcessIO (on_stdout/on_stderr get a ProcessIO event wit
 bytes) and OnProcessExit (no target_action: any process); launch.conditions IfCondition;
 launch.substitutions LaunchConfiguration, PathJoinSubstitution; launch_ros.actions Node and
 PushROSNamespace; launch_ros.substitutions FindPackageShare; launch_ros.parameter_descriptions
-ParameterValue (value_type=str, so no value, the URDF text included, is parsed as YAML).
+ParameterValue (value_type=str for text, so no text, the URDF included, is parsed as YAML).
 """
 
 import os
@@ -26,13 +27,14 @@ import os
 from ament_index_python.packages import get_package_share_directory
 from ament_index_python.resources import has_resource
 from excavator_bringup.stack import (
-    ARGUMENTS, BAG_DIRECTORY, DONE_TEXT, fresh_output_dir, stack_parameters, stack_urdf,
-    started_nodes, TRAJECTORY)
+    ARGUMENTS, DONE_TEXT, fresh_output_dir, run_values, stack_parameters, stack_urdf,
+    started_nodes, switched_on, TRAJECTORY)
 from excavator_ros_common.topics import NAMESPACE
 
 # Time from the end of the dig to the shutdown: the last outputs reach the recorder first.
 GRACE_S = 1.0
-DEFAULTS = {'mode': 'once', 'machine_file': '', 'namespace': NAMESPACE, 'record': 'true'}
+DEFAULTS = {'mode': 'once', 'machine_file': '', 'namespace': NAMESPACE, 'record': 'true',
+            'checker': 'false'}
 
 
 def _stack(context):
@@ -43,12 +45,12 @@ def _stack(context):
     from launch_ros.actions import Node, PushROSNamespace
     from launch_ros.parameter_descriptions import ParameterValue
 
-    values = {name: context.launch_configurations[name] for name in ARGUMENTS}
-    values['bag_path'] = os.path.join(values['output_dir'], BAG_DIRECTORY)
+    values = run_values({name: context.launch_configurations[name] for name in ARGUMENTS})
     actions = {}
-    for node in started_nodes(record=values['record'].lower() in ('true', '1')):
+    for node in started_nodes(record=switched_on(values['record']),
+                              checker=switched_on(values['checker'])):
         files = [values['params_file']] if node.params_file else []
-        parameters = {name: ParameterValue(value, value_type=str)
+        parameters = {name: ParameterValue(value, value_type=type(value))
                       for name, value in stack_parameters(node, values).items()}
         actions[node.executable] = Node(
             package=node.package, executable=node.executable, name=node.executable,

@@ -12,8 +12,8 @@ import types
 from ament_index_python.packages import get_package_share_directory
 from excavator_bringup import dig_cycle
 from excavator_bringup.stack import (
-    ARGUMENTS, BAG_DIRECTORY, DONE_TEXT, NODES, stack_machine, stack_parameters, stack_urdf,
-    started_nodes, TRAJECTORY)
+    ARGUMENTS, BAG_DIRECTORY, DONE_TEXT, NODES, run_values, setpoint_rate_hz, stack_machine,
+    stack_parameters, stack_urdf, started_nodes, TRAJECTORY)
 from excavator_description import load_machine, MachineDescriptionError
 from excavator_description.urdf import machine_urdf
 import pytest
@@ -87,27 +87,62 @@ def _stack_actions(api, **arguments):
     return opaque.kwargs['function'](context)
 
 
+def _rate_params_file(tmp_path, rate_hz=250.0, **checker):
+    """Write the stack's parameter file with trajectory_node at ``rate_hz``."""
+    tree = yaml.safe_load((SHARE / 'config' / 'dig_cycle.yaml').read_text())
+    tree['/**/trajectory_node']['ros__parameters']['publish_rate_hz'] = rate_hz
+    tree['/**/trajectory_checker']['ros__parameters'].update(checker)
+    path = tmp_path / 'params.yaml'
+    path.write_text(yaml.safe_dump(tree))
+    return path
+
+
 def test_the_launch_file_starts_the_declared_nodes_with_the_declared_parameters(api, tmp_path):
     values = {'mode': 'repeat', 'machine_file': 'm.yaml', 'namespace': 'exc2',
-              'output_dir': str(tmp_path / 'run'), 'record': 'true',
-              'params_file': str(SHARE / 'config' / 'dig_cycle.yaml')}
+              'output_dir': str(tmp_path / 'run'), 'record': 'true', 'checker': 'true',
+              'params_file': str(_rate_params_file(tmp_path))}
     group, handler = _stack_actions(api, **values)
     push, *launched = group.args[0]
     assert push == api['PushROSNamespace']('exc2')
     stack = {n.kwargs['executable']: n for n in launched
              if n.kwargs['package'].startswith('excavator_')}
     assert list(stack) == [node.executable for node in NODES]
-    values['bag_path'] = str(tmp_path / 'run' / BAG_DIRECTORY)
+    values |= {'bag_path': str(tmp_path / 'run' / BAG_DIRECTORY), 'setpoint_rate_hz': 250.0}
+    assert run_values(values) == values
     for node in NODES:
         action = stack[node.executable]
         assert action.kwargs['package'] == node.package
         files = [values['params_file']] if node.params_file else []
         assert action.kwargs['parameters'] == files + [{
-            name: api['ParameterValue'](value, value_type=str)
+            name: api['ParameterValue'](value, value_type=type(value))
             for name, value in stack_parameters(node, values).items()}]
     assert stack[TRAJECTORY].kwargs['parameters'][1]['mode'].args == ('repeat',)
     assert stack['bag_recorder'].kwargs['parameters'][0]['output_path'].args == (
         values['bag_path'],)
+    # The checker samples at the file's publish rate, as a double parameter, on the machine.
+    checker = stack['trajectory_checker'].kwargs['parameters'][1]
+    assert checker == {'machine_file': api['ParameterValue']('m.yaml', value_type=str),
+                       'sample_rate_hz': api['ParameterValue'](250.0, value_type=float)}
+
+
+def test_the_checker_is_started_only_when_asked_before_the_trajectory(api):
+    for text, started in (('false', False), ('true', True), ('True', True), ('0', False)):
+        group, _ = _stack_actions(api, checker=text)
+        executables = [n.kwargs['executable'] for n in group.args[0][1:]]
+        assert ('trajectory_checker' in executables) == started, text
+        assert executables[-1] == TRAJECTORY
+    assert _declared(api, _description(api))['checker'] == 'false'
+    assert [n.executable for n in started_nodes(record=False, checker=True)] == [
+        'dynamics_node', 'hydraulics_node', 'trajectory_checker', TRAJECTORY]
+
+
+def test_the_checker_rate_is_the_trajectory_rate_and_only_that(tmp_path):
+    assert setpoint_rate_hz(_rate_params_file(tmp_path, 40.0)) == 40.0
+    default = tmp_path / 'default.yaml'
+    default.write_text(yaml.safe_dump({'/**/trajectory_node': {'ros__parameters': {}}}))
+    assert setpoint_rate_hz(default) == 100.0  # trajectory_node's declared default
+    with pytest.raises(MachineDescriptionError, match='leave its sample_rate_hz out'):
+        setpoint_rate_hz(_rate_params_file(tmp_path, 40.0, sample_rate_hz=40.0))
 
 
 def test_without_recording_or_a_machine_file_the_launch_leaves_them_out(api):
@@ -167,19 +202,25 @@ def test_dig_cycle_starts_the_declared_nodes_in_order_with_their_parameters(
     started = []
     monkeypatch.setattr(dig_cycle, 'start', lambda package, executable, arguments, **_: (
         started.append((package, executable, list(arguments))) or FakeProcess()))
-    args = dig_cycle._arguments(['--namespace', 'exc2', '--mode', 'repeat',
-                                 '--machine-file', 'm.yaml', '--params-file', 'p.yaml'])
+    params = _rate_params_file(tmp_path, 40.0)
     never_stopped = types.SimpleNamespace(is_set=False, signum=None)
-    bag = dig_cycle.run_stack(args, tmp_path / 'run', 32, never_stopped)
-    assert bag == tmp_path / 'run' / BAG_DIRECTORY
-    nodes = started_nodes(record=True)
-    assert [(p, e) for p, e, _ in started] == [(n.package, n.executable) for n in nodes]
-    values = {'mode': 'repeat', 'machine_file': 'm.yaml', 'bag_path': str(bag)}
-    for node, (_, _, arguments) in zip(nodes, started):
-        assert arguments[:3] == ['--ros-args', '-r', '__ns:=/exc2']
-        assert ('--params-file' in arguments) == node.params_file
-        for name, value in stack_parameters(node, values).items():
-            assert f"{name}:='{value}'" in arguments
+    for checker, option in ((False, []), (True, ['--checker'])):
+        started.clear()
+        args = dig_cycle._arguments(['--namespace', 'exc2', '--mode', 'repeat', *option,
+                                     '--machine-file', 'm.yaml', '--params-file', str(params)])
+        output = tmp_path / f'run_{checker}'
+        bag = dig_cycle.run_stack(args, output, 32, never_stopped)
+        assert bag == output / BAG_DIRECTORY
+        nodes = started_nodes(record=True, checker=checker)
+        assert [(p, e) for p, e, _ in started] == [(n.package, n.executable) for n in nodes]
+        values = {'mode': 'repeat', 'machine_file': 'm.yaml', 'bag_path': str(bag),
+                  'setpoint_rate_hz': 40.0}
+        for node, (_, _, arguments) in zip(nodes, started):
+            assert arguments[:3] == ['--ros-args', '-r', '__ns:=/exc2']
+            assert ('--params-file' in arguments) == node.params_file
+            for name, value in stack_parameters(node, values).items():
+                assert f'{name}:={value!r}' in arguments
+    assert 'sample_rate_hz:=40.0' in started[-2][2]
 
 
 def test_an_empty_argument_leaves_the_parameter_files_value(tmp_path):
@@ -197,4 +238,9 @@ def test_an_empty_argument_leaves_the_parameter_files_value(tmp_path):
     assert machine.soil == load_machine().soil_presets['clay']
     with pytest.raises(MachineDescriptionError, match='from_the_file.yaml'):
         stack_machine(params)
+    other = tmp_path / 'other.yaml'
+    other.write_text(yaml.safe_dump({'/**/trajectory_checker': {'ros__parameters': {
+        'machine.soil.preset': 'clay'}}}))
+    with pytest.raises(MachineDescriptionError, match='run different machines'):
+        stack_machine(other)  # the checker must answer for the machine the stack runs
     assert stack_urdf(params, str(reference)) == machine_urdf(machine)
