@@ -31,6 +31,7 @@ HYDRAULIC_STATE = '/excavator/hydraulic_state'
 HYDRAULIC_FIELDS = ('cylinder_pressure_drop_pa', 'flow_demand_m3_s', 'joint_power_w')
 CYCLE_TIME_S = 2.0
 RATE_HZ = 100.0
+PERIOD_NS = 10_000_000  # trajectory_node's stamps: its start + k / RATE_HZ exactly
 VICTIMS = {'dynamics_node': 'excavator_dynamics', 'hydraulics_node': 'excavator_hydraulics'}
 
 
@@ -60,9 +61,9 @@ def test_killed_node_restarted_mid_cycle_resumes_with_outputs_equal_to_the_cores
     cylinders = _by_stamp(test_node, JointState, '/excavator/cylinders')
     soil = _by_stamp(test_node, WrenchStamped, '/excavator/soil_force')
     hydraulics = _by_stamp(test_node, HydraulicState, HYDRAULIC_STATE)
-    answers = []
+    answers = []  # (when, dynamics_node's answered count, torques received here by then)
     test_node.create_subscription(DiagnosticArray, '/diagnostics', lambda m: answers.extend(
-        (time.monotonic(), int(v.value)) for st in m.status
+        (time.monotonic(), int(v.value), len(torques)) for st in m.status
         if st.name == 'dynamics_node: setpoints' for v in st.values if v.key == 'answered_count'),
         100)
     nodes = {'hydraulics_node': launch('excavator_hydraulics', 'hydraulics_node'),
@@ -77,60 +78,73 @@ def test_killed_node_restarted_mid_cycle_resumes_with_outputs_equal_to_the_cores
     assert wait_for(lambda: len(victim_outputs) >= 0.8 * RATE_HZ, 30.0), nodes[victim].output()
     nodes[victim].send_signal(signal.SIGKILL)
     assert nodes[victim].wait(5.0) == -signal.SIGKILL
-    last_before_kill, published_at_kill = max(setpoints), len(setpoints)
+    # Stamps are wall-clock times: no setpoint stamped after this was published before the kill.
+    dead_ns, published_at_kill = time.time_ns() + PERIOD_NS, len(setpoints)
     # Down for at least 0.8 s of setpoints; what the dead node sent before arrives meanwhile.
     assert wait_for(lambda: len(setpoints) >= published_at_kill + 0.8 * RATE_HZ, 10.0), \
         'trajectory stopped publishing'
     survivors = [trajectory] + [p for name, p in nodes.items() if name != victim]
     assert all(p.poll() is None for p in survivors), [p.output() for p in survivors]
     answered_before = max(victim_outputs)
-    assert answered_before <= last_before_kill, 'the killed node still answered'
+    # Against the clock, not the last setpoint here: an output can be taken before its setpoint.
+    assert answered_before < dead_ns, 'the killed node still answered'
 
     nodes[victim] = launch(VICTIMS[victim], victim)
     assert wait_for(lambda: sum(s > answered_before for s in victim_outputs)
                     >= 2.5 * CYCLE_TIME_S * RATE_HZ, 40.0), nodes[victim].output()
     assert all(p.poll() is None for p in survivors)
-    resumed = sorted(s for s in victim_outputs if s > answered_before)
-    skipped = [s for s in setpoints if answered_before < s < resumed[0]]
+    if victim == 'dynamics_node':
+        first, last = _answered_after_restart(trajectory, torques, answers)
+    # Up to the last setpoint here: an output may come in before its setpoint has been taken.
+    # (Copies: the stream may still fill the dicts from the executor's thread.)
+    received = sorted(setpoints)
+    resumed = sorted(s for s in list(victim_outputs) if answered_before < s <= received[-1])
+    skipped = [s for s in received if answered_before < s < resumed[0]]
     assert len(skipped) >= 0.8 * RATE_HZ, 'the node was not down for a second'
     assert _contiguous(resumed, setpoints), 'a setpoint went unanswered after the restart'
 
     machine = load_machine()
     if victim == 'dynamics_node':
-        first = _first_answered_after_restart(trajectory, setpoints, torques, answers)
         assert answered_before < first <= resumed[0]
-        ordered = sorted(setpoints)
-        _assert_dynamics_equal_a_fresh_chain(machine, ordered[ordered.index(first):], setpoints,
-                                             torques, cylinders, soil)
+        stamps = sorted(s for s in setpoints if first <= s <= last)
+        # Every one here up to the stop (the last ones may have reached dynamics_node alone).
+        assert stamps == list(range(first, first + len(stamps) * PERIOD_NS, PERIOD_NS))
+        _assert_dynamics_equal_a_fresh_chain(machine, stamps, setpoints, torques, cylinders,
+                                             soil)
     else:
         first = setpoints[min(setpoints)].points[0].time_from_start
         assert (first.sec, first.nanosec) == (0, 0), 'the test missed the first setpoint'
-        answered = [s for s in sorted(setpoints) if s <= max(torques)]
+        # Each topic is in order and whole up to its last stamp; the stream goes on meanwhile.
+        whole_to = min(max(list(box)) for box in (torques, soil, cylinders))
+        answered = [s for s in sorted(setpoints) if s <= whole_to]
         _assert_dynamics_equal_a_fresh_chain(machine, answered, setpoints, torques, cylinders,
                                              soil)
         _assert_hydraulics_equal_the_core(machine, resumed, torques, cylinders, hydraulics)
 
 
-def _first_answered_after_restart(trajectory, setpoints, torques, answers) -> int:
-    """Stop the stream; the restarted node's answered count then names its first setpoint.
+def _answered_after_restart(trajectory, torques, answers) -> tuple[int, int]:
+    """Stop the stream; return the first and last setpoints the restarted node answered.
 
     Its first outputs may go out before the test's subscriptions match it, so the first stamp
-    received is not necessarily the first one it answered (and its bucket started empty there).
+    received is not necessarily the first one it answered (and its bucket started empty there):
+    its answered count, back from its last answer on the setpoints' grid, names it. Back from
+    the last torques, not the last setpoint here: which reader gets a stopping writer's last
+    messages is not certain (it repairs losses only while it lives), more so under load.
     """
     trajectory.stop()
     stopped_s = time.monotonic()
 
     def reported_since_stop():
-        return [count for t, count in list(answers) if t > stopped_s]
+        return [(count, received) for t, count, received in list(answers) if t > stopped_s]
 
     def drained():
-        """Two reports after the stop with one count, and the last setpoint's torques here."""
-        counts = reported_since_stop()
-        return len(counts) >= 2 and counts[-1] == counts[-2] and max(setpoints) in torques
-    assert wait_for(drained, 10.0), reported_since_stop()
-    answered = reported_since_stop()[-1]
-    ordered = sorted(setpoints)
-    return ordered[len(ordered) - answered]
+        """Two reports after the stop with one count, and no torques come in between."""
+        reports = reported_since_stop()
+        return len(reports) >= 2 and reports[-1] == reports[-2]
+    assert wait_for(drained, 30.0), reported_since_stop()
+    answered, _ = reported_since_stop()[-1]
+    last = max(torques)
+    return last - (answered - 1) * PERIOD_NS, last
 
 
 def _assert_dynamics_equal_a_fresh_chain(machine, stamps, setpoints, torques, cylinders, soil):
