@@ -2,6 +2,7 @@
 
 from contextlib import contextmanager
 from pathlib import Path
+import struct
 import threading
 import time
 from xml.etree import ElementTree
@@ -39,6 +40,17 @@ def spun_node(name: str = 'topic_test'):
         node.destroy_node()
         rclpy.shutdown(context=context)
         thread.join(timeout=5.0)
+
+
+def header_stamp_ns(data: bytes) -> int:
+    """Return the stamp of a serialized message (``raw=True``) whose first field is a Header.
+
+    Little-endian CDR: the 4-byte encapsulation, then int32 sec and uint32 nanosec. Reading
+    them costs a fraction of deserializing the message, so a test node keeps up at 1 kHz.
+    """
+    assert data[:2] == b'\x00\x01', 'not little-endian CDR'
+    sec, nanosec = struct.unpack_from('<iI', data, 4)
+    return sec * 1_000_000_000 + nanosec
 
 
 def _urdf_root():
