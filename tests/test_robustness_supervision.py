@@ -230,6 +230,10 @@ def test_busy_nodes_at_1_khz_stop_cleanly_on_two_sigints(tmp_path, launch, test_
         '-p', 'publish_rate_hz:=1000.0', '-p', 'cycle_time_s:=2.0',
         '-p', 'wait_for_subscribers:=3')
     assert wait_for(lambda: len(received) >= 1000, 30.0)
+    # What this node received says nothing of the recorder, seconds behind under load: signal
+    # it once its own log shows setpoints recorded and a file closed since.
+    assert wait_for(lambda: _recording_and_splitting(nodes['bag_recorder'].output()), 60.0), \
+        nodes['bag_recorder'].output()[-3000:]
     _send_twice(nodes.values(), signal.SIGINT)
     for name, process in nodes.items():
         assert process.wait(15.0) == 0, (name, process.output()[-3000:])
@@ -243,6 +247,12 @@ def test_busy_nodes_at_1_khz_stop_cleanly_on_two_sigints(tmp_path, launch, test_
         assert sum(1 for _ in bag.messages()) == sum(logged.values())
     assert logged[SETPOINTS] > 0
     assert not list((tmp_path / 'bag').glob('.partial_*'))
+
+
+def _recording_and_splitting(log: str) -> bool:
+    """Say whether a recorder's log shows setpoints recorded, then a file closed."""
+    recorded = re.search(rf'\[{re.escape(SETPOINTS)}: [1-9]', log)
+    return recorded is not None and 'closed bag_' in log[recorded.end():]
 
 
 def _send_twice(processes, signum) -> None:
