@@ -193,7 +193,21 @@ def _sample_cdr(index: int) -> bytes:
     return serialize_message(message)
 
 
-def test_a_sigint_during_a_split_is_handled_once_the_file_is_listed(tmp_path, monkeypatch):
+@pytest.fixture
+def python_sigint():
+    """Python's own SIGINT handler (KeyboardInterrupt) for the test, whatever ran before.
+
+    An earlier test in this process may leave SIGINT ignored or with another handler (a stop
+    path run in-process ignores its signals from then on); the writer re-raises the held signal
+    with the handler it found, so the test sets the one whose effect it asserts.
+    """
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous if previous is not None else signal.SIG_DFL)
+
+
+def test_a_sigint_during_a_split_is_handled_once_the_file_is_listed(tmp_path, monkeypatch,
+                                                                    python_sigint):
     written = [(SETPOINTS, SETPOINT_TYPE, _sample_cdr(k), 10**9 + k) for k in range(20)]
     writer = BagWriter(tmp_path / 'bag')
     for message in written[:10]:
