@@ -161,10 +161,6 @@ def test_a_run_refuses_a_domain_where_another_stack_publishes_setpoints(
     assert not (tmp_path / 'run').exists()
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    'known bug: with two stacks starting at once on 2 cores the recorder can subscribe to '
-    'joint_torques after the first setpoints are answered (seen: 33 of 201 torques recorded); '
-    'the trajectory waits only for setpoint subscribers'))
 def test_two_runs_without_a_domain_draw_separate_ones_and_record_clean_bags(tmp_path):
     env = ros_env()
     del env['ROS_DOMAIN_ID']

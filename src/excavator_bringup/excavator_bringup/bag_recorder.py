@@ -1,7 +1,10 @@
 """bag_recorder: writes the chosen topics, as the raw CDR their publishers sent, to a rosbag2 bag.
 
-Topics are discovered as they appear and subscribed with the QoS their publishers offer, so a
-transient-local plan published before the recorder started is still recorded. Messages are
+The stack's own topics (its declaration, excavator_bringup.stack) are subscribed at start with
+the QoS the stack publishes them with, so none is subscribed after its first messages went out.
+Other topics are discovered as they appear and subscribed with the QoS their publishers offer,
+so a transient-local plan published before the recorder started is still recorded. A topic
+enters the bag once its publishers are seen or its first message arrives. Messages are
 stamped with their receive time, as rosbag2 does. Once a second, if they changed, the messages
 recorded so far are logged per topic as ``[topic: count]``, which a supervisor can wait on
 before stopping the recorder. SIGINT and SIGTERM close the bag cleanly; a
@@ -17,8 +20,9 @@ import time
 
 from excavator_bringup.bag_io import (
     BagError, BagWriteFailed, BagWriter, STORAGES, type_definition)
+from excavator_bringup.stack import stack_streams
 from excavator_bringup.topics import (
-    adapted_qos, import_message, to_bag_qos, UnknownMessageType)
+    adapted_qos, import_message, stream_qos, to_bag_qos, UnknownMessageType)
 from excavator_ros_common.node_main import run_node
 from excavator_ros_common.parameters import declare_read_only, float_range
 from excavator_ros_common.topics import DIAGNOSTICS_TOPIC, NAMESPACE, qualified
@@ -63,7 +67,10 @@ class BagRecorder(Node):
         output = output or datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
         self.writer = BagWriter(output, storage=storage)
         self.failure = None  # run_node stops the node once this holds a reason
-        self._recorded = {}
+        self._subscribed = {}  # topic -> its subscription
+        self._declared = {}  # topic -> its Stream, for the stack's own topics
+        self._registered = set()  # topics the writer knows
+        self._refused = set()  # topics not recorded, warned about once
         self._file_started_s = None
         self._logged_counts = {}
         self.create_timer(period_s, self._discover)
@@ -71,45 +78,71 @@ class BagRecorder(Node):
         if self._flush_period_s > 0.0:
             self.create_timer(max(self._flush_period_s / 10.0, 0.01), self._flush_if_due)
         self.get_logger().info(f'recording {self._patterns} to {self.writer.path} ({storage})')
+        for stream in stack_streams():
+            topic = qualified(stream.topic, self.get_namespace())
+            if self._wanted(topic):
+                self._declared[topic] = stream
+                self._subscribe(topic, stream.type_name, stream_qos(stream, self._depth))
         self._discover()
+
+    def _wanted(self, topic: str) -> bool:
+        return any(fnmatchcase(topic, pattern) for pattern in self._patterns)
 
     def _discover(self) -> None:
         for topic, types in self.get_topic_names_and_types():
-            if topic in self._recorded or not any(
-                    fnmatchcase(topic, pattern) for pattern in self._patterns):
+            if topic in self._registered or topic in self._refused or not self._wanted(topic):
                 continue
             publishers = self.get_publishers_info_by_topic(topic)
-            if publishers:
-                self._subscribe(topic, types, publishers)
+            if not publishers:
+                continue
+            type_name = self._declared[topic].type_name if topic in self._declared else types[0]
+            if topic not in self._subscribed:
+                if len(types) > 1:
+                    self.get_logger().warning(
+                        f'{topic} has types {types}; recording {type_name} only')
+                offers = [p.qos_profile for p in publishers if p.topic_type == type_name]
+                if not self._subscribe(topic, type_name, adapted_qos(offers, self._depth)):
+                    continue
+            self._register(topic, type_name, publishers)
 
-    def _subscribe(self, topic, types, publishers) -> None:
-        type_name = types[0]
-        if len(types) > 1:
-            self.get_logger().warning(f'{topic} has types {types}; recording {type_name} only')
-        offers = [p.qos_profile for p in publishers if p.topic_type == type_name]
-        offered_hash = next((str(p.topic_type_hash) for p in publishers
-                             if p.topic_type == type_name), UNKNOWN_HASH)
+    def _subscribe(self, topic: str, type_name: str, qos) -> bool:
+        """Subscribe to ``topic`` raw if its type is installed and known to the bag's store."""
         try:
             message_type = import_message(type_name)
-            store_hash = type_definition(type_name)[1]
-            if offered_hash not in (UNKNOWN_HASH, store_hash):
-                self.get_logger().warning(
-                    f'{topic}: publisher type hash {offered_hash} differs from the type store '
-                    f"{store_hash}; recording the publisher's")
-            self.writer.add_topic(topic, type_name, [to_bag_qos(q) for q in offers],
-                                  type_hash=None if offered_hash == UNKNOWN_HASH else offered_hash)
+            type_definition(type_name)
         except (BagError, UnknownMessageType) as error:
             self.get_logger().warning(f'not recording {topic} [{type_name}]: {error}')
-            self._recorded[topic] = None
-            return
-        self._recorded[topic] = self.create_subscription(
-            message_type, topic, lambda data: self._write(topic, type_name, data),
-            adapted_qos(offers, self._depth), raw=True)
+            self._refused.add(topic)
+            return False
+        self._subscribed[topic] = self.create_subscription(
+            message_type, topic, lambda data: self._write(topic, type_name, data), qos, raw=True)
         self.get_logger().info(f'recording {topic} [{type_name}]')
+        return True
+
+    def _register(self, topic: str, type_name: str, publishers) -> None:
+        """Add ``topic`` to the bag with its publishers' offers and type hash.
+
+        A declared topic whose publishers the graph does not show yet gets the declared offer.
+        """
+        offers = [p.qos_profile for p in publishers if p.topic_type == type_name]
+        if not offers and topic in self._declared:
+            offers = [stream_qos(self._declared[topic])]
+        offered_hash = next((str(p.topic_type_hash) for p in publishers
+                             if p.topic_type == type_name), UNKNOWN_HASH)
+        store_hash = type_definition(type_name)[1]  # known: checked when subscribing
+        if offered_hash not in (UNKNOWN_HASH, store_hash):
+            self.get_logger().warning(
+                f'{topic}: publisher type hash {offered_hash} differs from the type store '
+                f"{store_hash}; recording the publisher's")
+        self.writer.add_topic(topic, type_name, [to_bag_qos(q) for q in offers],
+                              type_hash=None if offered_hash == UNKNOWN_HASH else offered_hash)
+        self._registered.add(topic)
 
     def _write(self, topic: str, type_name: str, data: bytes) -> None:
         if self.failure is not None:
             return
+        if topic not in self._registered:
+            self._register(topic, type_name, self.get_publishers_info_by_topic(topic))
         try:
             self.writer.write(topic, type_name, data, self.get_clock().now().nanoseconds)
         except BagWriteFailed as error:

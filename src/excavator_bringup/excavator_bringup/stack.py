@@ -3,7 +3,9 @@
 Both read this one declaration, so the command and the launch file cannot drift apart. A node's
 ``arguments`` maps its ROS parameters to the stack's arguments (``ARGUMENTS``), whose string
 values each front end supplies (dig_cycle's options, the launch arguments once resolved), with
-the values derived from them (``run_values``).
+the values derived from them (``run_values``). Each node also declares the topics it answers
+and publishes (a test holds them equal to the running nodes'): the recorder subscribes to them
+from its start, and the benchmark's relay floor has the same topology.
 """
 
 from dataclasses import dataclass, field
@@ -14,7 +16,10 @@ from excavator_description import load_machine, Machine, MachineDescriptionError
 from excavator_description.params_file import machine_settings, node_parameters
 from excavator_description.urdf import machine_urdf
 from excavator_dynamics.core.setpoints import DEFAULT_MAX_JOINT_SPEED_RAD_S
-from excavator_ros_common.topics import NAMESPACE
+from excavator_ros_common.topics import (
+    CYLINDER_TOPIC, DIAGNOSTICS_TOPIC, HYDRAULICS_PER_CYLINDER, HYDRAULICS_PREFIX,
+    HYDRAULICS_TOTALS, JOINT_STATES_TOPIC, NAMESPACE, PLAN_TOPIC, ROBOT_DESCRIPTION_TOPIC,
+    SETPOINT_TOPIC, SOIL_TOPIC, TORQUE_TOPIC)
 from excavator_trajectory.core.quintic import REFERENCE_RATE_HZ
 
 # The stack's arguments, with their help; dig_cycle options and launch arguments of these names.
@@ -32,9 +37,27 @@ DONE_TEXT = 'dig cycle complete'
 BAG_DIRECTORY = 'bag'
 
 
+# How often a node publishes a topic: once per setpoint it answers; once a period (its
+# status); once and again on change (latched: transient local, for late subscribers too).
+PER_SETPOINT, PERIODIC, LATCHED = 'per setpoint', 'periodic', 'latched'
+
+
+@dataclass(frozen=True)
+class Stream:
+    """A topic a node publishes: relative name, message type, how often (reliable, always)."""
+
+    topic: str
+    type_name: str
+    rate: str = PER_SETPOINT
+
+    @property
+    def latched(self) -> bool:
+        return self.rate == LATCHED
+
+
 @dataclass(frozen=True)
 class StackNode:
-    """One node of the stack: its executable, and its parameters from the stack's arguments."""
+    """One node of the stack: its executable, parameters from the stack's arguments, topics."""
 
     package: str
     executable: str
@@ -42,19 +65,37 @@ class StackNode:
     # ROS parameter name -> stack argument or derived value (``run_values``) giving its value.
     arguments: dict = field(default_factory=dict)
     switch: str = ''  # the true/false stack argument it is started by; '' : always started
+    # The streams it answers, paired by stamp: one answer per stamp once each has brought it.
+    inputs: tuple[str, ...] = ()
+    # What it publishes, in the order it publishes a setpoint's answer (/diagnostics aside).
+    outputs: tuple[Stream, ...] = ()
 
 
+JOINT_STATE = 'sensor_msgs/msg/JointState'
+TRAJECTORY_TYPE = 'trajectory_msgs/msg/JointTrajectory'
+DIAGNOSTICS = Stream(DIAGNOSTICS_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', PERIODIC)
 MACHINE = {'machine_file': 'machine_file'}
 NODES = (
-    StackNode('excavator_dynamics', 'dynamics_node', arguments=MACHINE),
-    StackNode('excavator_hydraulics', 'hydraulics_node', arguments=MACHINE),
+    StackNode('excavator_dynamics', 'dynamics_node', arguments=MACHINE,
+              inputs=(SETPOINT_TOPIC,),
+              outputs=(Stream(ROBOT_DESCRIPTION_TOPIC, 'std_msgs/msg/String', LATCHED),
+                       Stream(TORQUE_TOPIC, JOINT_STATE), Stream(JOINT_STATES_TOPIC, JOINT_STATE),
+                       Stream(SOIL_TOPIC, 'geometry_msgs/msg/WrenchStamped'),
+                       Stream(CYLINDER_TOPIC, JOINT_STATE), DIAGNOSTICS)),
+    StackNode('excavator_hydraulics', 'hydraulics_node', arguments=MACHINE,
+              inputs=(TORQUE_TOPIC, CYLINDER_TOPIC),
+              outputs=tuple(Stream(HYDRAULICS_PREFIX + name, 'geometry_msgs/msg/Vector3Stamped')
+                            for name in HYDRAULICS_PER_CYLINDER + HYDRAULICS_TOTALS)
+              + (DIAGNOSTICS,)),
     StackNode('excavator_bringup', 'bag_recorder', params_file=False,
               arguments={'output_path': 'bag_path'}, switch='record'),
     # Samples requests on the setpoints' grid: trajectory_node's rate, never a second number.
     StackNode('excavator_checker', 'trajectory_checker',
               arguments={**MACHINE, 'sample_rate_hz': 'setpoint_rate_hz'}, switch='checker'),
     StackNode('excavator_trajectory', 'trajectory_node',
-              arguments={**MACHINE, 'mode': 'mode'}),
+              arguments={**MACHINE, 'mode': 'mode'},
+              outputs=(Stream(PLAN_TOPIC, TRAJECTORY_TYPE, LATCHED),
+                       Stream(SETPOINT_TOPIC, TRAJECTORY_TYPE))),
 )
 # The node whose end of the dig ends a `once` run.
 TRAJECTORY = 'trajectory_node'
@@ -95,6 +136,11 @@ def run_values(arguments: dict) -> dict:
     """
     return {**arguments, 'bag_path': os.path.join(arguments['output_dir'], BAG_DIRECTORY),
             'setpoint_rate_hz': setpoint_rate_hz(arguments['params_file'])}
+
+
+def stack_streams() -> tuple[Stream, ...]:
+    """Return every topic the stack's nodes publish, each once."""
+    return tuple(dict.fromkeys(stream for node in NODES for stream in node.outputs))
 
 
 def stack_parameters(node: StackNode, values: dict) -> dict:

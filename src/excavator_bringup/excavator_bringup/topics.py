@@ -8,6 +8,7 @@ to the recorded offers the way rosbag2 does: reliable and transient local only i
 from importlib import import_module
 
 from excavator_description.input_checks import bounded_reason
+from excavator_ros_common.topics import STREAM_DEPTH
 from rclpy.duration import Duration
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile,
                        ReliabilityPolicy)
@@ -40,6 +41,15 @@ def to_rclpy_qos(qos: Qos) -> QoSProfile:
         time = getattr(qos, name)
         fields[name] = Duration(nanoseconds=time.sec * 1_000_000_000 + time.nsec)
     return QoSProfile(depth=qos.depth, **fields)
+
+
+def stream_qos(stream, depth: int = STREAM_DEPTH) -> QoSProfile:
+    """Return the profile the stack publishes a declared ``Stream`` with (latched: depth 1)."""
+    if stream.latched:
+        return QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
 
 
 def adapted_qos(offers, depth: int) -> QoSProfile:
