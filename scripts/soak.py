@@ -1,8 +1,13 @@
-"""Soak benchmark: the trajectory, dynamics and hydraulics nodes at 100 Hz for N minutes.
+#!/usr/bin/env python3
+"""Soak the stack: its whole chain for minutes at a rate, lost setpoints and memory over time.
 
-Prints, per time window, the setpoint-to-output latency percentiles and each node's resident
-memory, then the messages lost over the whole run and each node's memory growth. A benchmark,
-not a test: run it after `. scripts/env.sh`, e.g. `python scripts/soak.py --minutes 30`.
+By default two runs, each a fresh start of the stack's publishing nodes (its declaration, as the
+benchmark starts them) with the default executor: 30 min at 100 Hz, then 10 min at 1 kHz. Each
+window prints the setpoints due on the stamp grid, those the last output did not answer, the
+stamp -> last output latency and each node's resident memory; each run ends with the total
+lost and, per node, the RSS slope fitted after the first window with its 95 % bound: memory is
+flat when the growth that bound allows over the run stays under ``--rss-growth-limit-mib``.
+A benchmark, not a test: e.g. `python scripts/soak.py --minutes 2 1` for a short one.
 """
 
 import argparse
@@ -10,166 +15,128 @@ import json
 from pathlib import Path
 import sys
 import tempfile
-import threading
 import time
 
-from excavator_bringup import processes
-from excavator_msgs.msg import HydraulicState
+from excavator_ros_common.node_main import DEFAULT_EXECUTOR, EXECUTORS
+from excavator_ros_common.topics import qualified
 import numpy as np
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.time import Time
-from sensor_msgs.msg import JointState
-from trajectory_msgs.msg import JointTrajectory
+from stack_probe import (
+    chain, last_output, load_text, lost_and_latency, Probe, rss_mib, start_chain, stop_all,
+    streams, watched)
 
-NODES = (('excavator_hydraulics', 'hydraulics_node'), ('excavator_dynamics', 'dynamics_node'))
-STAGES = {'setpoint': ('/excavator/joint_setpoints', JointTrajectory),
-          'dynamics': ('/excavator/joint_torques', JointState),
-          'hydraulics': ('/excavator/hydraulic_state', HydraulicState)}
+# Outputs of a setpoint may arrive this long after the window its stamp falls in closed.
+DRAIN_NS = 5_000_000_000
 
 
-def rss_mb(pid: int) -> float:
-    """Resident set size of ``pid`` from /proc, in MiB (nan once it has gone)."""
+def rss_slope(samples) -> tuple[float, float]:
+    """Return the least-squares RSS slope [MiB/min] of (minute, MiB) samples and 2 std errors."""
+    minutes, mib = np.array(samples, dtype=float).T
+    if minutes.size < 3:
+        return float('nan'), float('nan')
+    slope, intercept = np.polyfit(minutes, mib, 1)
+    residual = mib - (slope * minutes + intercept)
+    error = np.sqrt(residual @ residual / (minutes.size - 2)
+                    / np.sum((minutes - minutes.mean()) ** 2))
+    return float(slope), float(2.0 * error)
+
+
+def soak(minutes: float, rate_hz: float, args, log_dir: Path) -> dict:
+    """Run the stack for ``minutes`` at ``rate_hz``; print its windows; return its figures."""
+    nodes = chain()
+    setpoints, output = qualified(streams(nodes[0])[0].topic), last_output(nodes)
+    names = [node.executable for node in nodes]
+    probe = Probe(watched(nodes))
+    started, rows, rss = [], [], {name: [] for name in names}
+    totals = {'due': 0, 'lost': 0}
+    print(f'\nsoak: {minutes:g} min at {rate_hz:g} Hz, executor {args.executor}, '
+          f'{load_text()}', flush=True)
+    print(f"{'until':>7} {'due':>7} {'lost':>6} {'p50 ms':>7} {'p99 ms':>7}  "
+          + '  '.join(f'{name} MiB' for name in names))
     try:
-        for line in Path(f'/proc/{pid}/status').read_text().splitlines():
-            if line.startswith('VmRSS:'):
-                return int(line.split()[1]) / 1024.0
-    except OSError:
-        pass
-    return float('nan')
+        start_chain('stack', args.executor, rate_hz, probe, log_dir, started)
+        begin_ns = time.time_ns()
+        for topic in probe.arrivals:
+            probe.take(topic, begin_ns)  # the start-up's, before every node answered
+        end_ns = begin_ns + int(minutes * 60e9)
+        next_window_ns = begin_ns + int(args.window_s * 1e9)
+        while next_window_ns <= end_ns:
+            if any(process.poll() is not None for process in started):
+                raise RuntimeError(f'a node ended early; logs in {log_dir}')
+            now_ns = time.time_ns()
+            for name, process in zip(names, started):
+                rss[name].append(((now_ns - begin_ns) / 60e9, rss_mib(process.pid)))
+            if now_ns >= next_window_ns + DRAIN_NS:
+                rows.append(_window(probe, setpoints, output, next_window_ns, rate_hz, totals,
+                                    (next_window_ns - begin_ns) / 60e9, rss))
+                next_window_ns += int(args.window_s * 1e9)
+            time.sleep(args.sample_s)
+    finally:
+        stop_all(started)
+        probe.close()
+    growth = {}
+    for name in names:
+        after_first = [(m, v) for m, v in rss[name] if m >= args.window_s / 60.0]
+        slope, bound = rss_slope(after_first)
+        growth[name] = {'slope_mib_per_min': slope, 'bound_mib_per_min': bound,
+                        'growth_bound_mib': (abs(slope) + bound) * minutes}
+    flat = all(g['growth_bound_mib'] < args.rss_growth_limit_mib for g in growth.values())
+    print(f"lost {totals['lost']} of {totals['due']} setpoints due; RSS slope per node after "
+          'the first window (MiB/min, 95 % bound; growth the bound allows over the run):')
+    for name, g in growth.items():
+        print(f"  {name:16s} {g['slope_mib_per_min']:+.4f} +- {g['bound_mib_per_min']:.4f}"
+              f" -> {g['growth_bound_mib']:.2f} MiB")
+    print(f"memory {'flat' if flat else 'NOT flat'} (limit {args.rss_growth_limit_mib:g} MiB)")
+    return {'minutes': minutes, 'rate_hz': rate_hz, 'rows': rows, 'rss_growth': growth,
+            'flat': flat, **totals}
 
 
-class Monitor:
-    """Receive time minus setpoint stamp, per stage and stamp, from a node spun in a thread."""
-
-    def __init__(self):
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node('soak_monitor', context=self.context)
-        self.arrivals = {stage: {} for stage in STAGES}
-        for stage, (topic, message_type) in STAGES.items():
-            self.node.create_subscription(message_type, topic, self._recorder(stage), 1000)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
-
-    def _recorder(self, stage):
-        store = self.arrivals[stage]
-        clock = self.node.get_clock()
-
-        def record(message):
-            stamp_ns = Time.from_msg(message.header.stamp).nanoseconds
-            store[stamp_ns] = clock.now().nanoseconds - stamp_ns
-        return record
-
-    def close(self) -> None:
-        """Stop spinning and release the context."""
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.context)
-        self.thread.join(timeout=5.0)
-
-
-def window_rows(arrivals, start_ns, window_s, rss_samples, names):
-    """One row per window: setpoints, latency percentiles (ms) and mean RSS per node."""
-    stamps = np.array(sorted(arrivals['hydraulics']), dtype=np.int64)
-    latency_ms = np.array([arrivals['hydraulics'][s] for s in stamps]) * 1e-6
-    dynamics = arrivals['dynamics']
-    rows = []
-    window_ns = int(window_s * 1e9)
-    for begin in range(start_ns, int(stamps[-1]) + 1, window_ns):
-        inside = (stamps >= begin) & (stamps < begin + window_ns)
-        if not inside.any():
-            continue
-        p50, p95, p99 = np.percentile(latency_ms[inside], [50, 95, 99])
-        dyn = np.array([dynamics[s] for s in stamps[inside] if s in dynamics]) * 1e-6
-        in_window = [r for t, r in rss_samples if begin <= t < begin + window_ns]
-        rss = np.nanmean(np.array(in_window), axis=0) if in_window else [np.nan] * len(names)
-        rows.append({'start_min': (begin - start_ns) / 60e9, 'outputs': int(inside.sum()),
-                     'p50_ms': p50, 'p95_ms': p95, 'p99_ms': p99,
-                     'max_ms': float(latency_ms[inside].max()),
-                     'dynamics_p99_ms': float(np.percentile(dyn, 99)) if dyn.size else np.nan,
-                     'rss_mb': dict(zip(names, map(float, rss)))})
-    return rows
-
-
-def lost_counts(arrivals, rate_hz):
-    """Setpoints the plan's stamps say were due, and how many each stage is missing."""
-    setpoints = sorted(arrivals['setpoint'])
-    period_ns = 1e9 / rate_hz
-    due = int(round((setpoints[-1] - setpoints[0]) / period_ns)) + 1
-    return {'setpoints_due': due,
-            'setpoints_lost': due - len(setpoints),
-            'torques_lost': sum(s not in arrivals['dynamics'] for s in setpoints),
-            'hydraulics_lost': sum(s not in arrivals['hydraulics'] for s in setpoints)}
+def _window(probe, setpoints, output, before_ns, rate_hz, totals, minute, rss) -> dict:
+    """Take the probe's arrivals stamped before ``before_ns``, print and return their row."""
+    taken = probe.take(setpoints, before_ns)
+    outputs = probe.take(output, before_ns)
+    for topic in probe.arrivals:
+        if topic not in (setpoints, output):
+            probe.take(topic, before_ns)  # kept for start-up only; memory stays bounded
+    due, lost, latency_ns = lost_and_latency(taken, outputs, rate_hz)
+    totals['due'] += due
+    totals['lost'] += lost
+    p50, p99 = (np.percentile(latency_ns, [50, 99]) * 1e-6 if latency_ns.size
+                else (float('nan'),) * 2)
+    memory = {name: samples[-1][1] for name, samples in rss.items()}
+    print(f'{minute:7.1f} {due:7d} {lost:6d} {p50:7.2f} {p99:7.2f}  '
+          + '  '.join(f'{memory[name]:>{len(name) + 4}.1f}' for name in memory), flush=True)
+    return {'minute': minute, 'due': due, 'lost': lost, 'p50_ms': p50, 'p99_ms': p99,
+            'rss_mib': memory}
 
 
 def main() -> int:
-    """Run the soak and print its figures; exit code 1 if any message was lost."""
+    """Run the soaks and print their figures; exit code 1 if any was lost or memory grew."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--minutes', type=float, default=30.0)
-    parser.add_argument('--rate-hz', type=float, default=100.0)
-    parser.add_argument('--cycle-time-s', type=float, default=10.0)
+    parser.add_argument('--minutes', type=float, nargs='+', default=[30.0, 10.0],
+                        help='duration of each run (default 30 10)')
+    parser.add_argument('--rate-hz', type=float, nargs='+', default=[100.0, 1000.0],
+                        help='setpoint rate of each run (default 100 1000)')
+    parser.add_argument('--executor', choices=list(EXECUTORS), default=DEFAULT_EXECUTOR)
     parser.add_argument('--window-s', type=float, default=60.0, help='report window [s]')
+    parser.add_argument('--sample-s', type=float, default=5.0, help='RSS sampling period [s]')
+    parser.add_argument('--rss-growth-limit-mib', type=float, default=2.0)
     parser.add_argument('--json', type=Path, help='also write the figures here')
     parser.add_argument('--log-dir', type=Path, help='node logs (default: a temporary dir)')
-    options = parser.parse_args()
-    log_dir = options.log_dir or Path(tempfile.mkdtemp(prefix='soak_'))
+    args = parser.parse_args()
+    if len(args.minutes) != len(args.rate_hz):
+        parser.error('give as many --minutes as --rate-hz')
+    log_dir = args.log_dir or Path(tempfile.mkdtemp(prefix='soak_'))
     log_dir.mkdir(parents=True, exist_ok=True)
-    env = processes.ros_env()
-    started = {}
-    monitor = Monitor()
-    rss_samples = []
+    print(f'soak: logs in {log_dir}')
     try:
-        for package, executable in NODES:
-            started[executable] = processes.start(package, executable, env=env,
-                                                  log_path=log_dir / f'{executable}.log')
-        time.sleep(2.0)
-        started['trajectory_node'] = processes.start(
-            'excavator_trajectory', 'trajectory_node', processes.ros_arguments({
-                'mode': 'repeat', 'cycle_time_s': options.cycle_time_s,
-                'publish_rate_hz': options.rate_hz, 'wait_for_subscribers': 2,
-                'start_delay_s': 2.0}), env=env, log_path=log_dir / 'trajectory_node.log')
-        names = list(started)
-        print(f'soak: {options.minutes:g} min at {options.rate_hz:g} Hz, logs in {log_dir}',
-              flush=True)
-        deadline = time.monotonic() + 10.0 + options.minutes * 60.0
-        while time.monotonic() < deadline:
-            if any(p.poll() is not None for p in started.values()):
-                print('soak: a node exited early', {n: p.poll() for n, p in started.items()})
-                return 2
-            now_ns = monitor.node.get_clock().now().nanoseconds
-            rss_samples.append((now_ns, [rss_mb(started[n].pid) for n in names]))
-            time.sleep(min(5.0, max(deadline - time.monotonic(), 0.0)))
-        started['trajectory_node'].stop()
-        time.sleep(2.0)  # the last outputs drain
-    finally:
-        for process in reversed(list(started.values())):
-            process.stop()
-        monitor.close()
-
-    arrivals = monitor.arrivals
-    start_ns = min(arrivals['setpoint'])
-    rows = window_rows(arrivals, start_ns, options.window_s, rss_samples, names)
-    lost = lost_counts(arrivals, options.rate_hz)
-    print(f"{'window':>8} {'outputs':>8} {'p50 ms':>7} {'p95 ms':>7} {'p99 ms':>7} "
-          f"{'max ms':>7} {'dyn p99':>7}  " + '  '.join(f'{n} MiB' for n in names))
-    for row in rows:
-        print(f"{row['start_min']:7.1f}m {row['outputs']:8d} {row['p50_ms']:7.2f} "
-              f"{row['p95_ms']:7.2f} {row['p99_ms']:7.2f} {row['max_ms']:7.1f} "
-              f"{row['dynamics_p99_ms']:7.2f}  "
-              + '  '.join(f"{row['rss_mb'][n]:>{len(n) + 4}.1f}" for n in names))
-    growth = {n: rows[-1]['rss_mb'][n] - rows[min(1, len(rows) - 1)]['rss_mb'][n]
-              for n in names}
-    print('lost:', ', '.join(f'{k} {v}' for k, v in lost.items()))
-    print('RSS growth from the second window to the last (MiB):',
-          ', '.join(f'{n} {g:+.2f}' for n, g in growth.items()))
-    if options.json:
-        options.json.write_text(json.dumps({'rows': rows, 'lost': lost, 'rss_growth_mb': growth,
-                                            'minutes': options.minutes,
-                                            'rate_hz': options.rate_hz}, indent=1))
-    return 1 if any(v for k, v in lost.items() if k != 'setpoints_due') else 0
+        runs = [soak(minutes, rate, args, log_dir)
+                for minutes, rate in zip(args.minutes, args.rate_hz)]
+    except RuntimeError as error:
+        print(f'soak: FAILED: {error}', file=sys.stderr)
+        return 2
+    if args.json:
+        args.json.write_text(json.dumps(runs, indent=1))
+    return 0 if all(run['lost'] == 0 and run['flat'] for run in runs) else 1
 
 
 if __name__ == '__main__':
