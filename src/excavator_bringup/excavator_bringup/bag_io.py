@@ -14,8 +14,10 @@ import shutil
 import signal
 import threading
 
+from excavator_bringup import mcap_chunks
 from excavator_bringup.bag_types import definition, UnknownTypeError
 from excavator_description.input_checks import listed
+import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterError
 import yaml
 
@@ -23,6 +25,7 @@ STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
 BAG_VERSION = 9
 # Held back while a file is closed and listed, so that an interrupted split never costs one.
 HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+SAFE_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)  # libyaml's, where built with it
 
 
 class BagError(Exception):
@@ -115,6 +118,43 @@ class BagWriter:
         self._part_count += 1
         self.counts[topic] += 1
 
+    def write_batches(self, batches) -> None:
+        """Append many messages at once, in the order one ``write`` call each would take.
+
+        Each batch is ``(topic, type_name, rows, log_ns, order)``: row k of ``rows`` (N, size)
+        uint8 is a message logged at ``log_ns[k]``. All are written sorted by ``order``, then by
+        batch (within a batch each order value once); an uncompressed MCAP file gets them in
+        bulk, the same bytes (mcap_chunks). A topic not added yet is added first.
+        """
+        for topic, type_name, *_ in batches:
+            known = self._topics.get(topic)
+            if known is None:
+                self.add_topic(topic, type_name)
+            elif known[0] != type_name:
+                raise BagError(f'{topic} carries {known[0]}, not {type_name}')
+        if self._closed:
+            raise BagError(f'bag {self.path} is closed')
+        if self._part is None:
+            self._open_part()
+        records, channels, log_ns, sizes = mcap_chunks.interleaved(
+            [(self._connections[topic].id, rows, times, order)
+             for topic, _, rows, times, order in batches])
+        try:
+            if mcap_chunks.supports(self._part):
+                mcap_chunks.write_records(self._part, records, channels, log_ns, sizes)
+            else:
+                by_id = {c.id: c for c in self._connections.values()}
+                ends = np.cumsum(sizes).tolist()
+                for channel, stamp_ns, size, end in zip(channels.tolist(), log_ns.tolist(),
+                                                        sizes.tolist(), ends):
+                    data = records[end - size + mcap_chunks.MESSAGE.itemsize:end].tobytes()
+                    self._part.write(by_id[channel], stamp_ns, data)
+        except OSError as error:
+            self._fail(error)
+        self._part_count += int(sizes.size)
+        for topic, _, rows, *_ in batches:
+            self.counts[topic] += len(rows)
+
     @property
     def closed_counts(self) -> dict[str, int]:
         """Messages per topic in the closed files, as metadata.yaml lists them."""
@@ -187,7 +227,7 @@ class BagWriter:
                 (data_file,) = (p for p in self._part.path.iterdir()
                                 if p.name != 'metadata.yaml')
                 target = self.path / f'{self.path.name}_{len(self.files)}{data_file.suffix}'
-                info = yaml.safe_load(self._part.metapath.read_text())[
+                info = yaml.load(self._part.metapath.read_text(), Loader=SAFE_LOADER)[
                     'rosbag2_bagfile_information']
                 info['relative_file_paths'] = [target.name]
                 info['files'][0]['path'] = target.name

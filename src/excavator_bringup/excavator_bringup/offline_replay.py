@@ -91,7 +91,7 @@ def main(argv=None):
             setpoints = read_bag_setpoints(args.bag, limits, args.namespace)
             result = replay(machine, setpoints)
             analysis = _report_analysis(machine, result)
-            counts = write_replay_bag(staging / 'bag', machine, result, progress=progress,
+            counts = write_replay_bag(staging / 'bag', machine, result,
                                       namespace=args.namespace)
             elapsed_s = time.perf_counter() - started
             report = write_cycle_report(machine, analysis, staging, progress=progress,

@@ -22,7 +22,6 @@ from excavator_ros_common.topics import (
     HYDRAULIC_STATE_TOPIC, JOINT_STATES_TOPIC, qualified, SETPOINT_TOPIC, SOIL_STATE_TOPIC,
     SOIL_TOPIC, TORQUE_TOPIC)
 import numpy as np
-from tqdm import tqdm
 
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 WRENCH = 'geometry_msgs/msg/WrenchStamped'
@@ -120,33 +119,35 @@ def serialized_outputs(machine: Machine, result: Replay, namespace=DEFAULT_NAMES
             for topic, (type_name, where, data, size) in outputs.items()}
 
 
-def write_replay_bag(path, machine: Machine, result: Replay, progress=True,
+def write_replay_bag(path, machine: Machine, result: Replay,
                      namespace=DEFAULT_NAMESPACE) -> dict:
-    """Write the setpoints and every output message to a new MCAP bag; return per-topic counts."""
+    """Write the setpoints and every output message to a new MCAP bag; return per-topic counts.
+
+    The setpoints come first, as recorded, then each setpoint's outputs in the order the nodes
+    publish them.
+    """
     setpoints = result.setpoints
     outputs = serialized_outputs(machine, result, namespace)
-    setpoint_topic = qualified(SETPOINT_TOPIC, namespace)
-    count = setpoints.log_ns.size
-    # Per setpoint, the (topic, type, bytes, start, end) of each message it causes.
-    plan = [[] for _ in range(count)]
-    for topic, (type_name, data, size, indices) in outputs.items():
-        for row, index in enumerate(indices.tolist()):
-            plan[index].append((topic, type_name, data, size * row, size * (row + 1)))
-    log_ns = setpoints.log_ns.tolist()
     with BagWriter(path) as writer:
-        writer.add_topic(setpoint_topic, SETPOINT_TYPE, setpoints.offered_qos)
-        for topic, (type_name, *_) in outputs.items():
+        topics = {qualified(SETPOINT_TOPIC, namespace): SETPOINT_TYPE} | {
+            topic: type_name for topic, (type_name, *_) in outputs.items()}
+        for topic, type_name in topics.items():
             writer.add_topic(topic, type_name, setpoints.offered_qos)
-        for stamp_ns, data in setpoints.raw:
-            writer.write(setpoint_topic, SETPOINT_TYPE, data, stamp_ns)
-        write = writer.write
-        with tqdm(total=count, unit='setpoint', desc='output bag', disable=not progress,
-                  mininterval=0.25) as bar:
-            for index, messages in enumerate(plan):
-                stamp_ns = log_ns[index]
-                for topic, type_name, data, start, end in messages:
-                    write(topic, type_name, data[start:end], stamp_ns)
-                if index % 1000 == 999:
-                    bar.update(1000)
-            bar.update(count - bar.n)
+        _write_setpoints(writer, qualified(SETPOINT_TOPIC, namespace), setpoints.raw)
+        writer.write_batches([
+            (topic, type_name, np.frombuffer(data, np.uint8).reshape(indices.size, size),
+             setpoints.log_ns[indices], indices)
+            for topic, (type_name, data, size, indices) in outputs.items()])
         return dict(writer.counts)
+
+
+def _write_setpoints(writer: BagWriter, topic: str, raw) -> None:
+    """Write the setpoints as recorded: in one batch when all have one size, else one by one."""
+    sizes = {len(data) for _, data in raw}
+    if len(sizes) != 1:
+        for stamp_ns, data in raw:
+            writer.write(topic, SETPOINT_TYPE, data, stamp_ns)
+        return
+    log_ns, datas = zip(*raw)
+    rows = np.frombuffer(b''.join(datas), np.uint8).reshape(len(datas), -1)
+    writer.write_batches([(topic, SETPOINT_TYPE, rows, log_ns, np.arange(len(datas)))])

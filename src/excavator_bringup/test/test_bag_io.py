@@ -6,6 +6,7 @@ from pathlib import Path
 from ament_index_python.packages import get_package_share_directory
 from ament_index_python.resources import get_resource
 from excavator_bringup.bag_io import BagError, BagReader, BagWriter, type_definition
+from mcap.reader import make_reader
 import numpy as np
 import pytest
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
@@ -150,3 +151,65 @@ def test_metadata_naming_a_file_outside_the_bag_is_refused(tmp_path, outside):
     metadata = tmp_path / 'bag' / 'metadata.yaml'
     metadata.write_text(metadata.read_text().replace(data_file.name, outside))
     assert_one_line_error(tmp_path / 'bag', 'outside the bag directory')
+
+
+def _batches(rng):
+    """Three topics of different message sizes, enough to fill several 1 MiB chunks.
+
+    The second lacks every third order value, and the third carries orders in reverse; log
+    times are distinct (readers order ties as they please), not in write order.
+    """
+    count = 9000
+    orders = [np.arange(count), np.delete(np.arange(count), np.s_[::3]),
+              np.arange(count)[::-1]]
+    sizes = (96, 160, 40)
+    return [(f'/bulk/t{k}', CLOCK, rng.integers(0, 256, (order.size, size), dtype=np.uint8),
+             10**9 + 1000 * rng.permutation(count)[order] + k, order)
+            for k, (order, size) in enumerate(zip(orders, sizes))]
+
+
+def _one_by_one(batches) -> list:
+    """Return the batches' messages in the documented order: by order value, then batch."""
+    messages = [(int(order[k]), index, topic, type_name, rows[k].tobytes(), int(log_ns[k]))
+                for index, (topic, type_name, rows, log_ns, order) in enumerate(batches)
+                for k in range(len(rows))]
+    return [message[2:] for message in sorted(messages)]
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_bulk_writes_give_the_bag_one_write_per_message_gives(tmp_path, storage):
+    batches = _batches(np.random.default_rng(7))
+    single = [(TRAJECTORY, trajectory_cdr(k), 5 * 10**8 + k) for k in range(3)]
+    bags = {}
+    for way in ('bulk', 'single'):
+        bags[way] = tmp_path / way / 'bag'
+        with BagWriter(bags[way], storage=storage) as writer:
+            writer.write('/before', *single[0])  # the bulk part continues a started chunk
+            for topic, type_name, *_ in batches:
+                writer.add_topic(topic, type_name)
+            if way == 'bulk':
+                writer.write_batches(batches[:2])
+                writer.write_batches(batches[2:])
+            else:
+                for message in _one_by_one(batches[:2]) + _one_by_one(batches[2:]):
+                    writer.write(*message)
+            for message in single[1:]:
+                writer.write('/after', *message)
+    if storage == 'mcap':
+        for name in ('bag_0.mcap', 'metadata.yaml'):
+            assert (bags['bulk'] / name).read_bytes() == (bags['single'] / name).read_bytes()
+        assert (bags['bulk'] / 'bag_0.mcap').stat().st_size > 3 * 2**20  # several chunks
+        with (bags['bulk'] / 'bag_0.mcap').open('rb') as stream:  # the mcap library's reader
+            read = [(channel.topic, message.log_time, message.data)
+                    for _, channel, message in make_reader(stream).iter_messages()]
+        written = [('/before', single[0][2], single[0][1])] + [
+            (topic, log_ns, data) for topic, _, data, log_ns in _one_by_one(batches)] + [
+            ('/after', log_ns, data) for _, data, log_ns in single[1:]]
+        assert sorted(read) == sorted(written)
+    contents = {}
+    for way, bag in bags.items():
+        with BagReader(bag) as reader:
+            contents[way] = ({t: r.message_count for t, r in reader.topics.items()},
+                             list(reader.messages()))
+    assert contents['bulk'] == contents['single']
+    assert contents['bulk'][0]['/bulk/t1'] == 6000

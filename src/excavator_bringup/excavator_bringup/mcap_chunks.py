@@ -1,0 +1,153 @@
+"""Many messages into rosbags' MCAP writer at once: the bytes its one-by-one ``write`` gives.
+
+rosbags (0.11.9, pinned) builds each message record and index entry in Python, per
+``Writer.write`` call, which bounds the offline replay's tens of thousands of messages at about
+4 us each. This builds the same records with numpy, closes chunks where rosbags would (after
+the message that takes a chunk past 1 MiB) with their message indexes written whole, and leaves
+the writer's storage as its own writes would (the last chunk pending, entries as rosbags keeps
+them), so that later writes and ``close`` go on as usual. A test holds the file byte for byte
+equal to the one ``Writer.write`` writes message by message.
+"""
+
+from collections import defaultdict
+from io import BytesIO
+
+import numpy as np
+from rosbags.rosbag2.storage_mcap import (
+    McapWriter, PendingChunk, write_record, write_string, write_uint16, write_uint32,
+    write_uint64)
+
+CHUNK_BYTES = 2**20  # rosbags closes a chunk once it holds more than this
+# A message record: opcode 0x05, length, channel id, sequence (0), log and publish time.
+MESSAGE = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
+                    ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
+MESSAGE_FIELDS = MESSAGE.itemsize - 9  # all but the opcode and the length itself
+
+
+def supports(writer) -> bool:
+    """Return whether ``writer`` (an open rosbags Writer) stores MCAP without compression."""
+    storage = writer.storage
+    return isinstance(storage, McapWriter) and storage.compression == ''
+
+
+def interleaved(batches) -> tuple:
+    """Return the message records of ``batches`` in write order, and their channels, times, sizes.
+
+    Each batch is ``(channel id, rows (N, size) uint8, log_ns (N,), order (N,))``; messages go
+    sorted by order, then by batch (one message per order value and batch). Built as one table
+    of a row per order value and a column block per batch, read where a message is.
+    """
+    keys = np.unique(np.concatenate([np.asarray(b[3]) for b in batches]))
+    widths = np.array([MESSAGE.itemsize + b[1].shape[1] for b in batches])
+    starts = np.concatenate([[0], np.cumsum(widths)])
+    full = all(len(b[1]) == keys.size for b in batches)  # every batch at every order value
+    table = (np.empty if full else np.zeros)((keys.size, starts[-1]), dtype=np.uint8)
+    present = np.zeros((keys.size, len(batches)), dtype=bool)
+    channels = np.zeros(present.shape, dtype=np.uint16)
+    log_ns = np.zeros(present.shape, dtype=np.uint64)
+    for column, (channel, rows, times, order) in enumerate(batches):
+        at = slice(None) if np.array_equal(order, keys) else np.searchsorted(keys, order)
+        headers = np.zeros(len(rows), dtype=MESSAGE)
+        headers['opcode'] = 0x05
+        headers['length'] = rows.shape[1] + MESSAGE_FIELDS
+        headers['channel'] = channel
+        headers['log_time'] = headers['publish_time'] = times
+        block = table[:, starts[column]:starts[column + 1]]
+        block[at, :MESSAGE.itemsize] = headers.view(np.uint8).reshape(len(rows), -1)
+        block[at, MESSAGE.itemsize:] = rows
+        present[at, column], channels[at, column], log_ns[at, column] = True, channel, times
+    records = table.reshape(-1) if full else table[np.repeat(present, widths, axis=1)]
+    return (records, channels[present], log_ns[present],
+            np.broadcast_to(widths, present.shape)[present])
+
+
+def write_records(writer, records: np.ndarray, channels, log_ns, sizes) -> None:
+    """Append message records (``interleaved``) to ``writer`` as ``writer.write`` would.
+
+    ``writer`` is an open rosbags Writer that ``supports`` says is fit.
+    """
+    if not sizes.size:
+        return
+    storage = writer.storage
+    ends = np.cumsum(sizes)
+    first = 0
+    while first < sizes.size:
+        before = int(ends[first - 1]) if first else 0
+        ends_in_chunk = ends[first:] - before + storage.chunk.bio.tell()
+        count = min(int(np.searchsorted(ends_in_chunk, CHUNK_BYTES, side='right')) + 1,
+                    sizes.size - first)
+        span = slice(first, first + count)
+        _add(storage, records[before:int(ends[first + count - 1])], channels[span],
+             log_ns[span], ends_in_chunk[:count] - sizes[span])
+        first += count
+    for channel, count in zip(*np.unique(channels, return_counts=True)):
+        writer.counts[int(channel)] += int(count)
+        storage.channel_stats[int(channel)] += int(count)
+    low, high = int(log_ns.min()), int(log_ns.max())
+    writer.min_timestamp, writer.max_timestamp = (min(writer.min_timestamp, low),
+                                                  max(writer.max_timestamp, high))
+    storage.message_start_time, storage.message_end_time = (
+        min(storage.message_start_time, low), max(storage.message_end_time, high))
+
+
+def _add(storage, records: np.ndarray, channels, log_ns, offsets) -> None:
+    """Add records (offsets within the chunk) to the pending chunk; close it once past size."""
+    chunk = storage.chunk
+    chunk.message_start_time = min(chunk.message_start_time, int(log_ns.min()))
+    chunk.message_end_time = max(chunk.message_end_time, int(log_ns.max()))
+    chunk.bio.write(records.data)
+    unique, first_seen = np.unique(channels, return_index=True)
+    entries = {}
+    for channel in unique[np.argsort(first_seen)]:  # rosbags indexes them in this order
+        mine = channels == channel
+        entries[int(channel)] = np.stack([log_ns[mine], offsets[mine].astype(np.uint64)], 1)
+    if chunk.bio.tell() <= CHUNK_BYTES:  # stays pending: entries as rosbags keeps them
+        for channel, pairs in entries.items():
+            chunk.msgs[channel] += list(map(tuple, pairs.tolist()))
+        return
+    for channel, pairs in entries.items():
+        kept = chunk.msgs.get(channel)
+        chunk.msgs[channel] = np.concatenate([np.array(kept, dtype=np.uint64).reshape(-1, 2),
+                                              pairs]) if kept else pairs
+    _close_chunk(storage)
+
+
+def _close_chunk(storage) -> None:
+    """Close the pending chunk exactly as ``McapWriter.close_chunk``, each index in one write."""
+    chunk, bio = storage.chunk, storage.bio
+    uncompressed = chunk.bio.tell()
+    compressed = storage.compressor(chunk.bio.getvalue())
+    record = BytesIO()
+    write_uint64(record, chunk.message_start_time)
+    write_uint64(record, chunk.message_end_time)
+    write_uint64(record, uncompressed)
+    write_uint32(record, 0)
+    write_string(record, storage.compression)
+    write_uint64(record, len(compressed))
+    record.write(compressed)
+    chunk_start = bio.tell()
+    write_record(bio, 0x06, record)
+    chunk_end = bio.tell()
+    offsets = []
+    for channel, pairs in chunk.msgs.items():
+        offsets.append((channel, bio.tell()))
+        entries = np.asarray(pairs, dtype='<u8').tobytes()
+        record = BytesIO()
+        write_uint16(record, channel)
+        write_uint32(record, len(entries))
+        record.write(entries)
+        write_record(bio, 0x07, record)
+    index = BytesIO()
+    for value in (chunk.message_start_time, chunk.message_end_time, chunk_start,
+                  chunk_end - chunk_start):
+        write_uint64(index, value)
+    write_uint32(index, len(offsets) * 10)
+    for channel, offset in offsets:
+        write_uint16(index, channel)
+        write_uint64(index, offset)
+    write_uint64(index, bio.tell() - chunk_end)
+    write_string(index, storage.compression)
+    write_uint64(index, len(compressed))
+    write_uint64(index, uncompressed)
+    storage.chunks.append(index)
+    storage.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
