@@ -358,11 +358,37 @@ class BagReader:
         """Yield (topic, type name, stamp ns, serialized bytes), optionally for some topics."""
         connections = [c for c in self._reader.connections
                        if topics is None or c.topic in topics]
+        if not connections:
+            return  # rosbags would read every connection for none
         try:
             for connection, stamp_ns, data in self._reader.messages(connections=connections):
                 yield connection.topic, connection.msgtype, stamp_ns, bytes(data)
         except Exception as error:  # a damaged file fails anywhere in rosbags
             raise BagError(f'{self.path} is damaged or truncated: {_one_line(error)}') from None
+
+    def topic_messages(self, topic: str) -> tuple[list, list]:
+        """Return (log times ns, serialized bytes) of every message on ``topic``.
+
+        The messages ``messages([topic])`` yields, in its order; MCAP files are read in bulk.
+        """
+        log_ns, datas = [], []
+        try:
+            whole = self._reader.storage  # a directory's files, or one file
+            for storage in getattr(whole, 'storages', [whole]):
+                ids = [c.id for c in storage.connections if c.topic == topic]
+                bulk = (mcap_chunks.channel_messages(storage, ids)
+                        if self._reader.compression_mode != 'message' else None)
+                if bulk is None:
+                    bulk = ([], [])
+                    for _, stamp_ns, data in storage.messages(
+                            [c for c in storage.connections if c.id in ids]):
+                        bulk[0].append(stamp_ns)
+                        bulk[1].append(bytes(data))
+                log_ns += bulk[0]
+                datas += bulk[1]
+        except Exception as error:  # a damaged file fails anywhere in rosbags
+            raise BagError(f'{self.path} is damaged or truncated: {_one_line(error)}') from None
+        return log_ns, datas
 
     def close(self) -> None:
         """Release the storage files."""

@@ -120,10 +120,7 @@ def read_bag_setpoints(bag_path, limits: SetpointLimits,
         if record.type_name != SETPOINT_TYPE:
             raise BagError(f'{bag_path}: {topic} carries {record.type_name}, '
                            f'not {SETPOINT_TYPE}')
-        log_ns, datas = [], []
-        for _, _, stamp_ns, data in bag.messages([topic]):
-            log_ns.append(stamp_ns)
-            datas.append(data)
+        log_ns, datas = bag.topic_messages(topic)
     if not datas:
         raise BagError(f'{bag_path}: {topic} holds no messages')
     setpoints = decode_setpoints(datas, log_ns, limits, record.offered_qos)

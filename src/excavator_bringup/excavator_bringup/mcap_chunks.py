@@ -1,4 +1,4 @@
-"""Many messages into rosbags' MCAP writer at once: the bytes its one-by-one ``write`` gives.
+"""Many messages through rosbags' MCAP storage at once, as its one-by-one calls would do them.
 
 rosbags (0.11.9, pinned) builds each message record and index entry in Python, per
 ``Writer.write`` call, which bounds the offline replay's tens of thousands of messages at about
@@ -6,7 +6,9 @@ rosbags (0.11.9, pinned) builds each message record and index entry in Python, p
 the message that takes a chunk past 1 MiB) with their message indexes written whole, and leaves
 the writer's storage as its own writes would (the last chunk pending, entries as rosbags keeps
 them), so that later writes and ``close`` go on as usual. A test holds the file byte for byte
-equal to the one ``Writer.write`` writes message by message.
+equal to the one ``Writer.write`` writes message by message. Reading a channel whole
+(``channel_messages``) goes through the chunks' message indexes the same way, in the order
+rosbags' reader yields the messages.
 """
 
 from collections import defaultdict
@@ -14,14 +16,16 @@ from io import BytesIO
 
 import numpy as np
 from rosbags.rosbag2.storage_mcap import (
-    McapWriter, PendingChunk, write_record, write_string, write_uint16, write_uint32,
-    write_uint64)
+    decompress, deserialize_uint32, McapReader, McapWriter, PendingChunk, read_exact,
+    write_record, write_string, write_uint16, write_uint32, write_uint64)
 
 CHUNK_BYTES = 2**20  # rosbags closes a chunk once it holds more than this
 # A message record: opcode 0x05, length, channel id, sequence (0), log and publish time.
 MESSAGE = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
                     ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
 MESSAGE_FIELDS = MESSAGE.itemsize - 9  # all but the opcode and the length itself
+# A message index entry: log time and the record's offset in the uncompressed chunk.
+INDEX_ENTRY = np.dtype([('log_time', '<u8'), ('offset', '<u8')])
 
 
 def supports(writer) -> bool:
@@ -151,3 +155,50 @@ def _close_chunk(storage) -> None:
     write_uint64(index, uncompressed)
     storage.chunks.append(index)
     storage.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
+
+
+def channel_messages(storage, channel_ids) -> tuple[list, list] | None:
+    """Return (log times, serialized bytes) of a storage's messages on ``channel_ids``.
+
+    In the order rosbags' ``McapReader.messages`` yields them: by log time, ties in file
+    order. None if ``storage`` is no McapReader (read it message by message then).
+    """
+    if not isinstance(storage, McapReader):
+        return None
+    times, parts, keys = [], [], []
+    for number, chunk in enumerate(storage.chunks):
+        offsets = [chunk.message_index_offsets[c] for c in channel_ids
+                   if c in chunk.message_index_offsets]
+        if not offsets:
+            continue
+        entries = np.concatenate([_index_entries(storage.bio, offset) for offset in offsets])
+        raw = _chunk_data(storage.bio, chunk)
+        starts = entries['offset'].astype(np.int64)
+        lengths = np.frombuffer(raw, np.uint8)[starts[:, None] + np.arange(1, 9)].copy().view(
+            '<u8')[:, 0].astype(np.int64)
+        parts += [raw[start + MESSAGE.itemsize:start + 9 + length]
+                  for start, length in zip(starts.tolist(), lengths.tolist())]
+        times.append(entries['log_time'])
+        keys.append(np.stack([entries['log_time'], np.full(starts.size, number), starts]))
+    if not parts:
+        return [], []
+    log_time, chunk, start = np.concatenate(keys, axis=1)
+    order = np.lexsort((start, chunk, log_time)).tolist()
+    times = np.concatenate(times)
+    return times[order].astype(np.int64).tolist(), [parts[k] for k in order]
+
+
+def _index_entries(bio, offset: int) -> np.ndarray:
+    """Return the entries of the message index record at ``offset``."""
+    bio.seek(offset + 9 + 2)  # opcode, record length, channel id
+    (size,) = deserialize_uint32(read_exact(bio, 4))
+    return np.frombuffer(read_exact(bio, size), dtype=INDEX_ENTRY)
+
+
+def _chunk_data(bio, chunk) -> bytes:
+    """Return a chunk's uncompressed records, checked as rosbags checks them."""
+    bio.seek(chunk.chunk_start_offset + 9 + 24)
+    (crc,) = deserialize_uint32(read_exact(bio, 4))
+    bio.seek(chunk.chunk_start_offset + 9 + 40 + len(chunk.compression))
+    return decompress(read_exact(bio, chunk.compressed_size), chunk.compression,
+                      chunk.uncompressed_size, crc)

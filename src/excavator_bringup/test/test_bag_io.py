@@ -213,3 +213,21 @@ def test_bulk_writes_give_the_bag_one_write_per_message_gives(tmp_path, storage)
                              list(reader.messages()))
     assert contents['bulk'] == contents['single']
     assert contents['bulk'][0]['/bulk/t1'] == 6000
+
+
+def test_a_topic_read_whole_is_what_reading_message_by_message_yields(tmp_path):
+    batches = _batches(np.random.default_rng(3))
+    with BagWriter(tmp_path / 'bag') as writer:
+        for index, batch in enumerate(batches):
+            writer.write_batches([batch])
+            if index == 0:
+                writer.split()  # two files
+        tie_ns = int(batches[1][3][0])  # a second message at a log time t1 has already
+        writer.write('/bulk/t1', CLOCK, b'\x00\x01\x00\x00' + bytes(4), tie_ns)
+    with BagReader(tmp_path / 'bag') as reader:
+        assert len(list(reader.path.glob('*.mcap'))) == 2
+        for topic in ('/bulk/t0', '/bulk/t1', '/bulk/t2', '/nothing'):
+            yielded = [(stamp_ns, data) for _, _, stamp_ns, data in reader.messages([topic])]
+            log_ns, datas = reader.topic_messages(topic)
+            assert list(zip(log_ns, datas)) == yielded
+            assert len(yielded) == {'/nothing': 0, '/bulk/t1': 6001}.get(topic, 9000)
