@@ -223,6 +223,8 @@ class BagWriter:
         with _signals_held():
             target = None
             try:
+                if mcap_chunks.supports(self._part):
+                    mcap_chunks.close_pending(self._part)
                 self._part.close()
                 (data_file,) = (p for p in self._part.path.iterdir()
                                 if p.name != 'metadata.yaml')

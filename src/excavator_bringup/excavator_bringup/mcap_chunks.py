@@ -116,21 +116,32 @@ def _add(storage, records: np.ndarray, channels, log_ns, offsets) -> None:
     _close_chunk(storage)
 
 
+def close_pending(writer) -> None:
+    """Close the writer's pending chunk as its ``close`` would, index entries in bulk."""
+    if writer.storage.chunk.bio.tell():
+        _close_chunk(writer.storage)
+
+
 def _close_chunk(storage) -> None:
-    """Close the pending chunk exactly as ``McapWriter.close_chunk``, each index in one write."""
+    """Close the pending chunk exactly as ``McapWriter.close_chunk`` (no compression, no CRC).
+
+    The chunk's records go to the file from their buffer, each message index in one write.
+    """
     chunk, bio = storage.chunk, storage.bio
-    uncompressed = chunk.bio.tell()
-    compressed = storage.compressor(chunk.bio.getvalue())
-    record = BytesIO()
-    write_uint64(record, chunk.message_start_time)
-    write_uint64(record, chunk.message_end_time)
-    write_uint64(record, uncompressed)
-    write_uint32(record, 0)
-    write_string(record, storage.compression)
-    write_uint64(record, len(compressed))
-    record.write(compressed)
+    size = chunk.bio.tell()
+    header = BytesIO()
+    write_uint64(header, chunk.message_start_time)
+    write_uint64(header, chunk.message_end_time)
+    write_uint64(header, size)
+    write_uint32(header, 0)
+    write_string(header, storage.compression)
+    write_uint64(header, size)
     chunk_start = bio.tell()
-    write_record(bio, 0x06, record)
+    bio.write(b'\x06')
+    write_uint64(bio, header.tell() + size)
+    bio.write(header.getbuffer())
+    with chunk.bio.getbuffer() as data:
+        bio.write(data)
     chunk_end = bio.tell()
     offsets = []
     for channel, pairs in chunk.msgs.items():
@@ -151,8 +162,8 @@ def _close_chunk(storage) -> None:
         write_uint64(index, offset)
     write_uint64(index, bio.tell() - chunk_end)
     write_string(index, storage.compression)
-    write_uint64(index, len(compressed))
-    write_uint64(index, uncompressed)
+    write_uint64(index, size)
+    write_uint64(index, size)
     storage.chunks.append(index)
     storage.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
 

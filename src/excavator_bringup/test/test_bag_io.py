@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
+from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
@@ -176,36 +177,60 @@ def _one_by_one(batches) -> list:
     return [message[2:] for message in sorted(messages)]
 
 
+def _rosbags_written(directory: Path, topics, messages) -> Path:
+    """Write ``messages`` with rosbags' own Writer, one call each; return the MCAP file.
+
+    ``topics`` (name, type) are added first, the others at their first message. Into a
+    directory named as BagWriter names its unfinished file, which the file records.
+    """
+    part = directory / '.partial_0'
+    connections = {}
+    with Writer(part, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        for topic, type_name, data, log_ns in [(*t, None, None) for t in topics] + messages:
+            if topic not in connections:
+                msgdef, type_hash = type_definition(type_name)
+                connections[topic] = writer.add_connection(topic, type_name, msgdef=msgdef,
+                                                           rihs01=type_hash)
+            if data is not None:
+                writer.write(connections[topic], log_ns, data)
+    return part / '.partial_0.mcap'
+
+
 @pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
 def test_bulk_writes_give_the_bag_one_write_per_message_gives(tmp_path, storage):
     batches = _batches(np.random.default_rng(7))
     single = [(TRAJECTORY, trajectory_cdr(k), 5 * 10**8 + k) for k in range(3)]
+    topics = [('/before', TRAJECTORY)] + [batch[:2] for batch in batches]
+    # The order write_batches documents; the bulk part continues a chunk already started.
+    in_order = [('/before', *single[0])] + _one_by_one(batches[:2]) + \
+        _one_by_one(batches[2:]) + [('/after', *message) for message in single[1:]]
     bags = {}
     for way in ('bulk', 'single'):
         bags[way] = tmp_path / way / 'bag'
         with BagWriter(bags[way], storage=storage) as writer:
-            writer.write('/before', *single[0])  # the bulk part continues a started chunk
-            for topic, type_name, *_ in batches:
-                writer.add_topic(topic, type_name)
+            for topic in topics:
+                writer.add_topic(*topic)
             if way == 'bulk':
+                writer.write(*in_order[0])
                 writer.write_batches(batches[:2])
                 writer.write_batches(batches[2:])
-            else:
-                for message in _one_by_one(batches[:2]) + _one_by_one(batches[2:]):
+                for message in in_order[-2:]:
                     writer.write(*message)
-            for message in single[1:]:
-                writer.write('/after', *message)
+            else:
+                for message in in_order:
+                    writer.write(*message)
     if storage == 'mcap':
+        bulk_file = bags['bulk'] / 'bag_0.mcap'
         for name in ('bag_0.mcap', 'metadata.yaml'):
             assert (bags['bulk'] / name).read_bytes() == (bags['single'] / name).read_bytes()
-        assert (bags['bulk'] / 'bag_0.mcap').stat().st_size > 3 * 2**20  # several chunks
-        with (bags['bulk'] / 'bag_0.mcap').open('rb') as stream:  # the mcap library's reader
+        assert bulk_file.read_bytes() == _rosbags_written(
+            tmp_path / 'rosbags', topics, in_order).read_bytes()
+        assert bulk_file.stat().st_size > 3 * 2**20  # several chunks
+        with bulk_file.open('rb') as stream:  # the mcap library's reader
             read = [(channel.topic, message.log_time, message.data)
                     for _, channel, message in make_reader(stream).iter_messages()]
-        written = [('/before', single[0][2], single[0][1])] + [
-            (topic, log_ns, data) for topic, _, data, log_ns in _one_by_one(batches)] + [
-            ('/after', log_ns, data) for _, data, log_ns in single[1:]]
-        assert sorted(read) == sorted(written)
+        assert sorted(read) == sorted((topic, log_ns, data)
+                                      for topic, _, data, log_ns in in_order)
     contents = {}
     for way, bag in bags.items():
         with BagReader(bag) as reader:
