@@ -19,7 +19,7 @@ from excavator_dynamics.core.setpoints import DEFAULT_MAX_JOINT_SPEED_RAD_S
 from excavator_ros_common.topics import (
     CYLINDER_TOPIC, DIAGNOSTICS_TOPIC, HYDRAULICS_PER_CYLINDER, HYDRAULICS_PREFIX,
     HYDRAULICS_TOTALS, JOINT_STATES_TOPIC, NAMESPACE, PLAN_TOPIC, ROBOT_DESCRIPTION_TOPIC,
-    SETPOINT_TOPIC, SOIL_TOPIC, TORQUE_TOPIC)
+    SETPOINT_TOPIC, SOIL_STATE_TOPIC, SOIL_TOPIC, TORQUE_TOPIC)
 from excavator_trajectory.core.quintic import REFERENCE_RATE_HZ
 
 # The stack's arguments, with their help; dig_cycle options and launch arguments of these names.
@@ -81,6 +81,7 @@ NODES = (
               outputs=(Stream(ROBOT_DESCRIPTION_TOPIC, 'std_msgs/msg/String', LATCHED),
                        Stream(TORQUE_TOPIC, JOINT_STATE), Stream(JOINT_STATES_TOPIC, JOINT_STATE),
                        Stream(SOIL_TOPIC, 'geometry_msgs/msg/WrenchStamped'),
+                       Stream(SOIL_STATE_TOPIC, 'excavator_msgs/msg/SoilState'),
                        Stream(CYLINDER_TOPIC, JOINT_STATE), DIAGNOSTICS)),
     StackNode('excavator_hydraulics', 'hydraulics_node', arguments=MACHINE,
               inputs=(TORQUE_TOPIC, CYLINDER_TOPIC),
