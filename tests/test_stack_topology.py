@@ -42,7 +42,8 @@ def test_declared_topics_are_what_the_running_nodes_publish_and_answer(launch, t
             (offer,) = [info.qos_profile for info in test_node.get_publishers_info_by_topic(topic)
                         if info.node_name == node.executable]
             assert offer.reliability == ReliabilityPolicy.RELIABLE, topic
-            assert (offer.durability == DurabilityPolicy.TRANSIENT_LOCAL) == stream.latched, topic
+            assert (offer.durability == DurabilityPolicy.TRANSIENT_LOCAL) == \
+                stream.transient_local, topic
         answered = _graph(test_node, node.executable,
                           test_node.get_subscriber_names_and_types_by_node)
         assert set(answered) == {qualified(topic) for topic in node.inputs}, node.executable

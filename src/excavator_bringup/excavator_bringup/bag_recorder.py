@@ -1,17 +1,19 @@
 """bag_recorder: writes the chosen topics, as the raw CDR their publishers sent, to a rosbag2 bag.
 
 The stack's own topics (its declaration, excavator_bringup.stack) are subscribed at start with
-the QoS the stack publishes them with, so none is subscribed after its first messages went out.
-Other topics are discovered as they appear and subscribed with the QoS their publishers offer,
-so a transient-local plan published before the recorder started is still recorded. A topic
-enters the bag once its publishers are seen or its first message arrives. Messages are
-stamped with their receive time, as rosbag2 does. Once a second, if they changed, the messages
-recorded so far are logged per topic as ``[topic: count]``, which a supervisor can wait on
-before stopping the recorder. SIGINT and SIGTERM close the bag cleanly; a
-file is closed and listed in metadata.yaml once it spans flush_period_s, so a recorder killed
-outright (SIGKILL, power cut of the process) leaves a readable bag of all but its last period.
-A full disk ends the recording the same way: the closed files stay listed and readable, the
-summary counts what they hold, and the recorder exits with code 1.
+the QoS the stack publishes them with, and once a topic's subscription has matched a publisher
+the recorder logs ``matched a publisher on TOPIC``: dig_cycle starts the nodes after the
+recorder (the trajectory) only when every topic of the nodes before it is matched, so none of
+their messages goes out before the recorder listens. Other topics are discovered as they appear
+and subscribed with the QoS their publishers offer, so a transient-local plan published before
+the recorder started is still recorded. A topic enters the bag once its publishers are seen or
+its first message arrives. Messages are stamped with their receive time, as rosbag2 does. Once
+a second, if they changed, the messages recorded so far are logged per topic as ``[topic:
+count]``, which a supervisor can wait on before stopping the recorder. SIGINT and SIGTERM close
+the bag cleanly; a file is closed and listed in metadata.yaml once it spans flush_period_s, so
+a recorder killed outright (SIGKILL, power cut of the process) leaves a readable bag of all but
+its last period. A full disk ends the recording the same way: the closed files stay listed and
+readable, the summary counts what they hold, and the recorder exits with code 1.
 """
 
 from datetime import datetime
@@ -20,7 +22,7 @@ import time
 
 from excavator_bringup.bag_io import (
     BagError, BagWriteFailed, BagWriter, STORAGES, type_definition)
-from excavator_bringup.stack import stack_streams
+from excavator_bringup.stack import MATCHED_TEXT, stack_streams
 from excavator_bringup.topics import (
     adapted_qos, import_message, stream_qos, to_bag_qos, UnknownMessageType)
 from excavator_ros_common.node_main import run_node
@@ -71,6 +73,7 @@ class BagRecorder(Node):
         self._declared = {}  # topic -> its Stream, for the stack's own topics
         self._registered = set()  # topics the writer knows
         self._refused = set()  # topics not recorded, warned about once
+        self._matched = set()  # declared topics whose subscription has met a publisher
         self._file_started_s = None
         self._logged_counts = {}
         self.create_timer(period_s, self._discover)
@@ -89,6 +92,11 @@ class BagRecorder(Node):
         return any(fnmatchcase(topic, pattern) for pattern in self._patterns)
 
     def _discover(self) -> None:
+        for topic in self._declared.keys() - self._matched:
+            subscription = self._subscribed.get(topic)
+            if subscription is not None and subscription.get_publisher_count():
+                self._matched.add(topic)
+                self.get_logger().info(f'{MATCHED_TEXT} {topic}')
         for topic, types in self.get_topic_names_and_types():
             if topic in self._registered or topic in self._refused or not self._wanted(topic):
                 continue

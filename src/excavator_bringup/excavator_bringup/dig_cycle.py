@@ -31,17 +31,16 @@ from excavator_bringup.bag_setpoints import read_bag_setpoints, stamp_ordered
 from excavator_bringup.cycle_report import dig_report, planned_dig
 from excavator_bringup.processes import ExecutableNotFound, ros_arguments, ros_env, start
 from excavator_bringup.stack import (
-    ARGUMENTS, DONE_TEXT, fresh_output_dir, MACHINE_NODES, run_values, setpoint_rate_hz,
-    stack_machine, stack_parameters, started_nodes, TRAJECTORY)
+    ARGUMENTS, DONE_TEXT, fresh_output_dir, MACHINE_NODES, MATCHED_TEXT, per_setpoint_topics,
+    RECORDER, run_values, setpoint_rate_hz, stack_machine, stack_parameters, started_nodes,
+    TRAJECTORY)
 from excavator_description import MachineDescriptionError
 from excavator_description.input_checks import bounded_reason, check_within, InputRejected
 from excavator_description.params_file import node_parameters
 from excavator_dynamics.core.setpoints import SetpointLimits
 from excavator_hydraulics.core.sizing import NoFeasibleBore
 from excavator_ros_common.node_main import StopFlag
-from excavator_ros_common.topics import (
-    CYLINDER_TOPIC, DEFAULT_NAMESPACE, HYDRAULIC_STATE_TOPIC, JOINT_STATES_TOPIC, qualified,
-    SETPOINT_TOPIC, SOIL_TOPIC, TORQUE_TOPIC)
+from excavator_ros_common.topics import DEFAULT_NAMESPACE, qualified, SETPOINT_TOPIC
 from excavator_trajectory.core.quintic import (
     DigCycle, Mode, REFERENCE_CYCLE_TIME_S, REFERENCE_DIG_GOAL_RAD, REFERENCE_DIG_START_RAD,
     REFERENCE_RATE_HZ)
@@ -49,10 +48,11 @@ import rclpy
 from rclpy.signals import SignalHandlerOptions
 
 PUBLISHED_PATTERN = re.compile(DONE_TEXT + r': (\d+) setpoints published')
-# One message on each of these per setpoint (the hydraulics output last).
-RECORDED_TOPICS = (SETPOINT_TOPIC, TORQUE_TOPIC, JOINT_STATES_TOPIC, SOIL_TOPIC, CYLINDER_TOPIC,
-                   HYDRAULIC_STATE_TOPIC)
+# One message on each of these per setpoint.
+RECORDED_TOPICS = per_setpoint_topics(started_nodes(record=True))
 RECORDING_TIMEOUT_S = 10.0
+# Discovery on localhost takes up to about 3 s (below); a loaded machine takes longer.
+MATCH_TIMEOUT_S = 30.0
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 # Domains 0-101 keep every DDS port below Linux's ephemeral range; 0 is everyone's default.
 DRAW_DOMAINS = range(1, 102)
@@ -216,9 +216,12 @@ def run_stack(args, output: Path, domain_id: int, stop: StopFlag) -> Path:
     streamed = threading.Event()
     streams = []
     try:
-        for node in nodes:
+        for index, node in enumerate(nodes):
             if stop.is_set:
                 break
+            if index and nodes[index - 1].executable == RECORDER:
+                _wait_for_matches(processes[RECORDER], per_setpoint_topics(nodes[:index - 1]),
+                                  _namespace(args.namespace))
             arguments = ['--ros-args', '-r', f'__ns:={_namespace(args.namespace)}']
             if node.params_file:
                 arguments += ['--params-file', args.params_file]
@@ -247,6 +250,17 @@ def run_stack(args, output: Path, domain_id: int, stop: StopFlag) -> Path:
         for thread in streams:
             thread.join(timeout=5.0)
     return bag
+
+
+def _wait_for_matches(recorder, topics, namespace: str) -> None:
+    """Wait until the recorder listens to every one of ``topics`` (or time out, saying so)."""
+    deadline = time.monotonic() + MATCH_TIMEOUT_S
+    for topic in (qualified(name, namespace) for name in topics):
+        if not recorder.wait_for_output(f'{MATCHED_TEXT} {topic}',
+                                        max(0.0, deadline - time.monotonic())):
+            print(f'[dig_cycle] the recorder has not matched {topic} after '
+                  f'{MATCH_TIMEOUT_S:g} s; starting the rest anyway', flush=True)
+            return
 
 
 def _wait_for_recording(processes, namespace: str) -> None:

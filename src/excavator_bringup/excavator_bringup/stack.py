@@ -44,15 +44,24 @@ PER_SETPOINT, PERIODIC, LATCHED = 'per setpoint', 'periodic', 'latched'
 
 @dataclass(frozen=True)
 class Stream:
-    """A topic a node publishes: relative name, message type, how often (reliable, always)."""
+    """A topic a node publishes: relative name, message type, how often (reliable, always).
+
+    ``kept``: transient local, so that a late subscriber asking for it (the recorder) still
+    gets the last STREAM_DEPTH messages; latched topics always are.
+    """
 
     topic: str
     type_name: str
     rate: str = PER_SETPOINT
+    kept: bool = False
 
     @property
     def latched(self) -> bool:
         return self.rate == LATCHED
+
+    @property
+    def transient_local(self) -> bool:
+        return self.kept or self.latched
 
 
 @dataclass(frozen=True)
@@ -96,10 +105,14 @@ NODES = (
     StackNode('excavator_trajectory', 'trajectory_node',
               arguments={**MACHINE, 'mode': 'mode'},
               outputs=(Stream(PLAN_TOPIC, TRAJECTORY_TYPE, LATCHED),
-                       Stream(SETPOINT_TOPIC, TRAJECTORY_TYPE))),
+                       Stream(SETPOINT_TOPIC, TRAJECTORY_TYPE, kept=True))),
 )
 # The node whose end of the dig ends a `once` run.
 TRAJECTORY = 'trajectory_node'
+RECORDER = 'bag_recorder'
+# What the recorder logs once a declared topic's subscription has matched a publisher: the
+# nodes after it start only then, so that none of their answers goes out before it listens.
+MATCHED_TEXT = 'matched a publisher on'
 # The nodes whose machine the report is for, and the checker: they must run the same one.
 MACHINE_NODES = ('dynamics_node', 'hydraulics_node', 'trajectory_checker')
 CHECKER = 'trajectory_checker'
@@ -137,6 +150,11 @@ def run_values(arguments: dict) -> dict:
     """
     return {**arguments, 'bag_path': os.path.join(arguments['output_dir'], BAG_DIRECTORY),
             'setpoint_rate_hz': setpoint_rate_hz(arguments['params_file'])}
+
+
+def per_setpoint_topics(nodes) -> list[str]:
+    """Return the topics ``nodes`` publish once per setpoint, in declaration order."""
+    return [s.topic for node in nodes for s in node.outputs if s.rate == PER_SETPOINT]
 
 
 def stack_streams() -> tuple[Stream, ...]:

@@ -45,11 +45,10 @@ def to_rclpy_qos(qos: Qos) -> QoSProfile:
 
 def stream_qos(stream, depth: int = STREAM_DEPTH) -> QoSProfile:
     """Return the profile the stack publishes a declared ``Stream`` with (latched: depth 1)."""
-    if stream.latched:
-        return QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.VOLATILE)
+    return QoSProfile(depth=1 if stream.latched else depth,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if stream.transient_local
+                      else DurabilityPolicy.VOLATILE)
 
 
 def adapted_qos(offers, depth: int) -> QoSProfile:

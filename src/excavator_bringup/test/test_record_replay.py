@@ -138,7 +138,7 @@ def test_metadata_has_counts_hashes_and_offered_qos(recorded):
     (plan_qos,) = topics[PLAN]['topic_metadata']['offered_qos_profiles']
     assert plan_qos['durability'] == 'transient_local' and plan_qos['reliability'] == 'reliable'
     (setpoint_qos,) = topics[SETPOINTS]['topic_metadata']['offered_qos_profiles']
-    assert setpoint_qos['durability'] == 'volatile'
+    assert setpoint_qos['durability'] == 'transient_local'  # kept for late recorders
     assert f'{SETPOINTS}: {SETPOINT_COUNT}' in log and f'{PLAN}: 1' in log
 
 
@@ -152,7 +152,10 @@ def test_sqlite3_bag_closed_by_sigterm_is_complete_and_readable_by_rosbags(tmp_p
     assert all(b > a for (_, _, a, _), (_, _, b, _) in zip(messages, messages[1:]))
 
 
-def test_plan_published_before_the_recorder_started_is_recorded(tmp_path):
+LATE_SETPOINTS = 21  # a 0.2 s cycle at 100 Hz
+
+
+def test_the_plan_and_setpoints_published_before_the_recorder_started_are_recorded(tmp_path):
     trajectory = processes.start('excavator_trajectory', 'trajectory_node',
                                  processes.ros_arguments({'cycle_time_s': 0.2,
                                                           'start_delay_s': 0.0}),
@@ -161,14 +164,21 @@ def test_plan_published_before_the_recorder_started_is_recorded(tmp_path):
     try:
         assert trajectory.wait_for_output('dig cycle complete', 30.0), trajectory.output()
         recorder = start_recorder(tmp_path / 'late', tmp_path / 'recorder.log')
-        assert recorder.wait_for_output(f'[{PLAN}: 1]', 30.0), recorder.output()
+        for topic, count in ((PLAN, 1), (SETPOINTS, LATE_SETPOINTS)):
+            assert recorder.wait_for_output(f'[{topic}: {count}]', 30.0), recorder.output()
         assert recorder.stop(timeout_s=10.0) == 0, recorder.output()
     finally:
         trajectory.stop()
         if recorder:
             recorder.stop()
+    # The plan is latched; the setpoints are kept (transient local, the last 1000) for late
+    # recorders: all of the 0.2 s cycle's come, in stamp order, 10 ms apart.
     with BagReader(tmp_path / 'late') as reader:
-        assert [topic for topic, *_ in reader.messages()] == [PLAN]
+        assert [t for t, *_ in reader.messages()].count(PLAN) == 1
+        stamps = [deserialize_message(data, JointTrajectory).header.stamp
+                  for _, _, _, data in reader.messages([SETPOINTS])]
+    stamps_ns = [s.sec * 10**9 + s.nanosec for s in stamps]
+    assert [s - stamps_ns[0] for s in stamps_ns] == [k * 10**7 for k in range(LATE_SETPOINTS)]
 
 
 class Listener:

@@ -12,8 +12,9 @@ import types
 from ament_index_python.packages import get_package_share_directory
 from excavator_bringup import dig_cycle
 from excavator_bringup.stack import (
-    ARGUMENTS, BAG_DIRECTORY, DONE_TEXT, NODES, run_values, setpoint_rate_hz, stack_machine,
-    stack_parameters, stack_urdf, started_nodes, TRAJECTORY)
+    ARGUMENTS, BAG_DIRECTORY, DONE_TEXT, MATCHED_TEXT, NODES, PER_SETPOINT, RECORDER,
+    run_values, setpoint_rate_hz, stack_machine, stack_parameters, stack_urdf, started_nodes,
+    TRAJECTORY)
 from excavator_description import load_machine, MachineDescriptionError
 from excavator_description.urdf import machine_urdf
 import pytest
@@ -180,15 +181,19 @@ def test_the_end_of_a_once_dig_and_any_exit_shut_launch_down(api):
 
 
 class FakeProcess:
-    """A started executable that has already finished its dig."""
+    """A started executable that has already finished its dig; notes what is waited for."""
 
     pid = 0
+
+    def __init__(self, events=None):
+        self.events = [] if events is None else events
 
     def output(self):
         return ''
 
     def wait_for_output(self, text, timeout_s):
-        return text == DONE_TEXT
+        self.events.append(('wait', text))
+        return text == DONE_TEXT or text.startswith(MATCHED_TEXT)
 
     def poll(self):
         return None
@@ -199,13 +204,15 @@ class FakeProcess:
 
 def test_dig_cycle_starts_the_declared_nodes_in_order_with_their_parameters(
         tmp_path, monkeypatch):
-    started = []
+    started, events = [], []
     monkeypatch.setattr(dig_cycle, 'start', lambda package, executable, arguments, **_: (
-        started.append((package, executable, list(arguments))) or FakeProcess()))
+        started.append((package, executable, list(arguments))) or events.append(
+            ('start', executable)) or FakeProcess(events)))
     params = _rate_params_file(tmp_path, 40.0)
     never_stopped = types.SimpleNamespace(is_set=False, signum=None)
     for checker, option in ((False, []), (True, ['--checker'])):
         started.clear()
+        events.clear()
         args = dig_cycle._arguments(['--namespace', 'exc2', '--mode', 'repeat', *option,
                                      '--machine-file', 'm.yaml', '--params-file', str(params)])
         output = tmp_path / f'run_{checker}'
@@ -220,6 +227,13 @@ def test_dig_cycle_starts_the_declared_nodes_in_order_with_their_parameters(
             assert ('--params-file' in arguments) == node.params_file
             for name, value in stack_parameters(node, values).items():
                 assert f'{name}:={value!r}' in arguments
+        # The nodes after the recorder start once it listens to every answer of those before.
+        recorder = [n.executable for n in nodes].index(RECORDER)
+        before = events[:events.index(('start', nodes[recorder + 1].executable))]
+        waited = {text for kind, text in before if kind == 'wait'}
+        answers = [s.topic for n in nodes[:recorder] for s in n.outputs
+                   if s.rate == PER_SETPOINT]
+        assert answers and {f'{MATCHED_TEXT} /exc2/{topic}' for topic in answers} <= waited
     assert 'sample_rate_hz:=40.0' in started[-2][2]
 
 

@@ -61,8 +61,11 @@ class TrajectoryNode(Node):
         self._sampler = SetpointSampler(self._cycle, self._rate_hz)
         self._count = self._cycle.setpoint_count(self._rate_hz)
 
-        self._setpoint_pub = self.create_publisher(JointTrajectory, SETPOINT_TOPIC,
-                                                   STREAM_DEPTH)
+        # Transient local: a recorder that matches late still gets the last STREAM_DEPTH
+        # setpoints; volatile subscribers (the nodes) get only new ones.
+        self._setpoint_pub = self.create_publisher(JointTrajectory, SETPOINT_TOPIC, QoSProfile(
+            depth=STREAM_DEPTH, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+            reliability=ReliabilityPolicy.RELIABLE))
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
                              reliability=ReliabilityPolicy.RELIABLE)
         self._plan_pub = self.create_publisher(JointTrajectory, PLAN_TOPIC, latched)
