@@ -17,9 +17,9 @@ from excavator_description.params_file import machine_settings, node_parameters
 from excavator_description.urdf import machine_urdf
 from excavator_dynamics.core.setpoints import DEFAULT_MAX_JOINT_SPEED_RAD_S
 from excavator_ros_common.topics import (
-    CYLINDER_TOPIC, DIAGNOSTICS_TOPIC, HYDRAULICS_PER_CYLINDER, HYDRAULICS_PREFIX,
-    HYDRAULICS_TOTALS, JOINT_STATES_TOPIC, NAMESPACE, PLAN_TOPIC, ROBOT_DESCRIPTION_TOPIC,
-    SETPOINT_TOPIC, SOIL_STATE_TOPIC, SOIL_TOPIC, TORQUE_TOPIC)
+    CYLINDER_TOPIC, DIAGNOSTICS_TOPIC, HYDRAULIC_RATINGS_TOPIC, HYDRAULIC_STATE_TOPIC,
+    JOINT_STATES_TOPIC, NAMESPACE, PLAN_TOPIC, ROBOT_DESCRIPTION_TOPIC, SETPOINT_TOPIC,
+    SOIL_STATE_TOPIC, SOIL_TOPIC, TORQUE_TOPIC)
 from excavator_trajectory.core.quintic import REFERENCE_RATE_HZ
 
 # The stack's arguments, with their help; dig_cycle options and launch arguments of these names.
@@ -94,9 +94,10 @@ NODES = (
                        Stream(CYLINDER_TOPIC, JOINT_STATE), DIAGNOSTICS)),
     StackNode('excavator_hydraulics', 'hydraulics_node', arguments=MACHINE,
               inputs=(TORQUE_TOPIC, CYLINDER_TOPIC),
-              outputs=tuple(Stream(HYDRAULICS_PREFIX + name, 'geometry_msgs/msg/Vector3Stamped')
-                            for name in HYDRAULICS_PER_CYLINDER + HYDRAULICS_TOTALS)
-              + (DIAGNOSTICS,)),
+              outputs=(Stream(HYDRAULIC_RATINGS_TOPIC, 'excavator_msgs/msg/HydraulicRatings',
+                              LATCHED),
+                       Stream(HYDRAULIC_STATE_TOPIC, 'excavator_msgs/msg/HydraulicState'),
+                       DIAGNOSTICS)),
     StackNode('excavator_bringup', 'bag_recorder', params_file=False,
               arguments={'output_path': 'bag_path'}, switch='record'),
     # Samples requests on the setpoints' grid: trajectory_node's rate, never a second number.
