@@ -38,31 +38,56 @@ def interleaved(batches) -> tuple:
     """Return the message records of ``batches`` in write order, and their channels, times, sizes.
 
     Each batch is ``(channel id, rows (N, size) uint8, log_ns (N,), order (N,))``; messages go
-    sorted by order, then by batch (one message per order value and batch). Built as one table
-    of a row per order value and a column block per batch, read where a message is.
+    sorted by order, then by batch (one message per order value and batch). The batches with a
+    message at every order value fill a table of a row per order value, read row by row; the
+    others' records are inserted where they belong.
     """
     keys = np.unique(np.concatenate([np.asarray(b[3]) for b in batches]))
+    dense = [len(b[1]) == keys.size for b in batches]
     widths = np.array([MESSAGE.itemsize + b[1].shape[1] for b in batches])
-    starts = np.concatenate([[0], np.cumsum(widths)])
-    full = all(len(b[1]) == keys.size for b in batches)  # every batch at every order value
-    table = (np.empty if full else np.zeros)((keys.size, starts[-1]), dtype=np.uint8)
-    present = np.zeros((keys.size, len(batches)), dtype=bool)
-    channels = np.zeros(present.shape, dtype=np.uint16)
-    log_ns = np.zeros(present.shape, dtype=np.uint64)
+    offsets = np.concatenate([[0], np.cumsum(np.where(dense, widths, 0))])  # dense, before
+    table = np.empty((keys.size, offsets[-1]), dtype=np.uint8)
+    channels = np.empty((keys.size, sum(dense)), dtype=np.uint16)
+    log_ns = np.empty(channels.shape, dtype=np.uint64)
+    inserted = []  # (row, batch, records, channel, log times)
     for column, (channel, rows, times, order) in enumerate(batches):
         at = slice(None) if np.array_equal(order, keys) else np.searchsorted(keys, order)
-        headers = np.zeros(len(rows), dtype=MESSAGE)
-        headers['opcode'] = 0x05
-        headers['length'] = rows.shape[1] + MESSAGE_FIELDS
-        headers['channel'] = channel
-        headers['log_time'] = headers['publish_time'] = times
-        block = table[:, starts[column]:starts[column + 1]]
-        block[at, :MESSAGE.itemsize] = headers.view(np.uint8).reshape(len(rows), -1)
-        block[at, MESSAGE.itemsize:] = rows
-        present[at, column], channels[at, column], log_ns[at, column] = True, channel, times
-    records = table.reshape(-1) if full else table[np.repeat(present, widths, axis=1)]
-    return (records, channels[present], log_ns[present],
-            np.broadcast_to(widths, present.shape)[present])
+        records = _records(channel, rows, times)
+        if dense[column]:
+            table[at, offsets[column]:offsets[column + 1]] = records
+            channels[at, sum(dense[:column])], log_ns[at, sum(dense[:column])] = channel, times
+        else:
+            inserted += [(row, column, record, channel, time)
+                         for row, record, time in zip(np.atleast_1d(np.arange(keys.size)[at]),
+                                                      records, np.asarray(times))]
+    sizes = np.broadcast_to(widths[dense], channels.shape).reshape(-1)
+    if not inserted:
+        return table.reshape(-1), channels.reshape(-1), log_ns.reshape(-1), sizes
+    inserted.sort(key=lambda item: item[:2])
+    rows, columns, records, extra_channels, extra_times = zip(*inserted)
+    rows, columns = np.array(rows), np.array(columns)
+    before = np.cumsum(dense)[columns] - np.array(dense)[columns]  # dense batches before
+    at_byte = rows * offsets[-1] + offsets[columns]
+    at_message = rows * channels.shape[1] + before
+    pieces = np.split(table.reshape(-1), at_byte)
+    stream = [None] * (2 * len(pieces) - 1)
+    stream[0::2], stream[1::2] = pieces, records
+    return (np.concatenate(stream), np.insert(channels.reshape(-1), at_message, extra_channels),
+            np.insert(log_ns.reshape(-1), at_message, extra_times),
+            np.insert(sizes, at_message, widths[columns]))
+
+
+def _records(channel: int, rows: np.ndarray, log_ns) -> np.ndarray:
+    """Return the message records (N, header + size) of one channel's serialized rows."""
+    headers = np.zeros(len(rows), dtype=MESSAGE)
+    headers['opcode'] = 0x05
+    headers['length'] = rows.shape[1] + MESSAGE_FIELDS
+    headers['channel'] = channel
+    headers['log_time'] = headers['publish_time'] = log_ns
+    records = np.empty((len(rows), MESSAGE.itemsize + rows.shape[1]), dtype=np.uint8)
+    records[:, :MESSAGE.itemsize] = headers.view(np.uint8).reshape(len(rows), -1)
+    records[:, MESSAGE.itemsize:] = rows
+    return records
 
 
 def write_records(writer, records: np.ndarray, channels, log_ns, sizes) -> None:
