@@ -252,15 +252,23 @@ def run_stack(args, output: Path, domain_id: int, stop: StopFlag) -> Path:
     return bag
 
 
+def _first_missing(recorder, lines: dict, timeout_s: float):
+    """Wait for each of ``lines`` ({topic: text}) in the recorder's log; the first missing topic.
+
+    None when every one came within ``timeout_s`` in all.
+    """
+    deadline = time.monotonic() + timeout_s
+    return next((topic for topic, text in lines.items() if not recorder.wait_for_output(
+        text, max(0.0, deadline - time.monotonic()))), None)
+
+
 def _wait_for_matches(recorder, topics, namespace: str) -> None:
     """Wait until the recorder listens to every one of ``topics`` (or time out, saying so)."""
-    deadline = time.monotonic() + MATCH_TIMEOUT_S
-    for topic in (qualified(name, namespace) for name in topics):
-        if not recorder.wait_for_output(f'{MATCHED_TEXT} {topic}',
-                                        max(0.0, deadline - time.monotonic())):
-            print(f'[dig_cycle] the recorder has not matched {topic} after '
-                  f'{MATCH_TIMEOUT_S:g} s; starting the rest anyway', flush=True)
-            return
+    missing = _first_missing(recorder, {topic: f'{MATCHED_TEXT} {topic}' for topic in (
+        qualified(name, namespace) for name in topics)}, MATCH_TIMEOUT_S)
+    if missing is not None:
+        print(f'[dig_cycle] the recorder has not matched {missing} after '
+              f'{MATCH_TIMEOUT_S:g} s; starting the rest anyway', flush=True)
 
 
 def _wait_for_recording(processes, namespace: str) -> None:
@@ -269,14 +277,11 @@ def _wait_for_recording(processes, namespace: str) -> None:
     if published is None:
         return
     count = int(published.group(1))
-    recorder = processes['bag_recorder']
-    deadline = time.monotonic() + RECORDING_TIMEOUT_S
-    for topic in (qualified(name, namespace) for name in RECORDED_TOPICS):
-        if not recorder.wait_for_output(f'[{topic}: {count}]',
-                                        max(0.0, deadline - time.monotonic())):
-            print(f'[dig_cycle] the recorder holds fewer than {count} messages on {topic} '
-                  f'after {RECORDING_TIMEOUT_S:g} s; stopping it', flush=True)
-            return
+    missing = _first_missing(processes[RECORDER], {topic: f'[{topic}: {count}]' for topic in (
+        qualified(name, namespace) for name in RECORDED_TOPICS)}, RECORDING_TIMEOUT_S)
+    if missing is not None:
+        print(f'[dig_cycle] the recorder holds fewer than {count} messages on {missing} '
+              f'after {RECORDING_TIMEOUT_S:g} s; stopping it', flush=True)
 
 
 def _wait_for_cycle(processes, stop: StopFlag) -> None:
