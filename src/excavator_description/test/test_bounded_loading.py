@@ -15,7 +15,7 @@ from excavator_description.urdf import main as print_urdf
 import pytest
 
 CHILD = """
-import json, resource, sys, time
+import json, sys, time
 from excavator_description import load_machine, MachineDescriptionError
 started = time.perf_counter()
 try:
@@ -23,8 +23,11 @@ try:
     outcome = 'loaded'
 except MachineDescriptionError as error:
     outcome = str(error)
+# VmHWM: this program's own peak. ru_maxrss would carry the forking pytest's size over exec.
+with open('/proc/self/status') as status:
+    peak_kb = next(int(line.split()[1]) for line in status if line.startswith('VmHWM:'))
 print(json.dumps({'outcome': outcome, 'elapsed_s': time.perf_counter() - started,
-                  'peak_rss_kb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
+                  'peak_rss_kb': peak_kb}))
 """
 ADDRESS_SPACE_BYTES = 4 << 30
 MAX_ELAPSED_S = 2.0
