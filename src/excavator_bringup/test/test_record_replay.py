@@ -250,9 +250,13 @@ def test_replay_delivers_the_same_bytes_remapped_at_the_rate(recorded, tmp_path,
     finally:
         player.stop()
     assert [data for _, data in received] == [data for _, data in expected]
-    bag_span_s = (expected[-1][0] - expected[0][0]) * 1e-9
-    arrival_span_s = received[-1][0] - received[0][0]
-    assert bag_span_s / rate * 0.9 < arrival_span_s < bag_span_s / rate + 0.5
+    # The pace, as the slope of arrival time over bag time past the first fifth: the first
+    # messages can arrive in a burst once the subscriber's side of discovery catches up.
+    steady = slice(len(expected) // 5, None)
+    bag_s = np.array([stamp for stamp, _ in expected[steady]]) * 1e-9
+    arrival_s = np.array([arrival for arrival, _ in received[steady]])
+    seconds_per_bag_second = np.polyfit(bag_s - bag_s[0], arrival_s - arrival_s[0], 1)[0]
+    assert seconds_per_bag_second == pytest.approx(1.0 / rate, rel=0.1)
 
 
 def test_clock_carries_bag_time_and_sim_time_nodes_follow_it(recorded, tmp_path,
