@@ -1,10 +1,9 @@
 """dynamics_node: joint setpoints in; joint torques, soil force and state, cylinder states out.
 
 Each setpoint goes through the core's DynamicsChain; every output carries its stamp, and
-``joint_states`` and the latched robot description let robot_state_publisher and RViz show the
-machine. Bad setpoints (malformed or out of the machine's reach) are refused whole, logged at a
-bounded rate and counted on /diagnostics; no number made from them, nor a non-finite one, is sent
-(but the soil state's angles, NaN by definition while the bucket is not cutting).
+``joint_states`` and the latched robot description feed robot_state_publisher and RViz. Refused
+setpoints are logged at a bounded rate and counted on /diagnostics (core.diagnostics); nothing
+non-finite is sent but the soil state's angles (NaN while the bucket is not cutting).
 """
 
 from array import array
@@ -13,13 +12,14 @@ from diagnostic_msgs.msg import DiagnosticArray
 from excavator_description.input_checks import InputRejected, stamp_nanoseconds
 from excavator_description.urdf import machine_urdf, payload_frame, plane_to_base_floats
 from excavator_dynamics.core.cylinders import sample_problems, sample_publishable
+from excavator_dynamics.core.diagnostics import DiagnosticsWindow
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_dynamics.core.setpoints import (
     checked_setpoint, DEFAULT_MAX_JOINT_ACCELERATION_RAD_S2, DEFAULT_MAX_JOINT_SPEED_RAD_S,
     NS_PER_S, SetpointLimits, SetpointStream)
 from excavator_dynamics.core.soil import SOIL_STATE_FIELDS
 from excavator_msgs.msg import SoilState
-from excavator_ros_common.diagnostics import ERROR, OK, status, WARN
+from excavator_ros_common.diagnostics import status
 from excavator_ros_common.node_main import run_node
 from excavator_ros_common.parameters import (
     declare_read_only, float_range, MachineDescriptionRejected, MachineParameters)
@@ -66,10 +66,7 @@ class DynamicsNode(Node):
         self.create_subscription(JointTrajectory, SETPOINT_TOPIC, self._on_setpoint,
                                  STREAM_DEPTH)
         self.create_timer(1.0, self._publish_diagnostics)
-        self._counts = {'answered': 0, 'rejected': 0, 'cylinder_problems': 0}
-        self._reported = dict(self._counts)
-        self._last_rejection = ''
-        self._last_cylinder_problem = ''
+        self._window = DiagnosticsWindow()
         self.get_logger().info(f'answering {SETPOINT_TOPIC} with {TORQUE_TOPIC}, {SOIL_TOPIC}, '
                                f'{SOIL_STATE_TOPIC} and {CYLINDER_TOPIC}')
 
@@ -100,8 +97,7 @@ class DynamicsNode(Node):
         self._publish(message.header.stamp, setpoint, result)
 
     def _reject(self, reason: str) -> None:
-        self._counts['rejected'] += 1
-        self._last_rejection = reason
+        self._window.refused(reason)
         self.get_logger().error(f'setpoint refused: {reason}',
                                 throttle_duration_sec=LOG_THROTTLE_S)
 
@@ -119,13 +115,11 @@ class DynamicsNode(Node):
         force.x, force.y, force.z = plane_to_base_floats(*result.soil.tip_force_n[:, 0].tolist())
         self._soil_pub.publish(wrench)
         self._soil_state_pub.publish(self._soil_state(stamp, result.soil))
-        self._counts['answered'] += 1
         cylinders = result.cylinders
         problems = sample_problems(self._machine, cylinders)
+        self._window.answered(problems)
         if problems:
-            self._counts['cylinder_problems'] += 1
-            self._last_cylinder_problem = '; '.join(problems)
-            self.get_logger().error(f'cylinders: {self._last_cylinder_problem}',
+            self.get_logger().error(f'cylinders: {self._window.last_cylinder_problem}',
                                     throttle_duration_sec=LOG_THROTTLE_S)
         if not sample_publishable(cylinders):
             return
@@ -147,20 +141,9 @@ class DynamicsNode(Node):
         return state
 
     def _publish_diagnostics(self) -> None:
-        counts, reported = self._counts, self._reported
-        input_level = WARN if counts['rejected'] > reported['rejected'] else OK
-        cylinder_level = ERROR if counts['cylinder_problems'] > reported['cylinder_problems'] \
-            else OK
-        self._reported = dict(counts)
         diagnostics = DiagnosticArray(status=[
-            status('dynamics_node: setpoints', 'excavator', input_level,
-                   self._last_rejection if input_level != OK else 'setpoints valid',
-                   {'answered_count': counts['answered'], 'rejected_count': counts['rejected']}),
-            status('dynamics_node: cylinders', 'excavator', cylinder_level,
-                   self._last_cylinder_problem if cylinder_level != OK
-                   else 'every cylinder within its stroke',
-                   {'problem_count': counts['cylinder_problems']}),
-        ])
+            status(f'dynamics_node: {name}', 'excavator', bytes([level]), message, values)
+            for name, level, message, values in self._window.reports()])
         diagnostics.header.stamp = self.get_clock().now().to_msg()
         self._diagnostics_pub.publish(diagnostics)
 

@@ -1,0 +1,50 @@
+"""dynamics_node's /diagnostics policy over one report window.
+
+WARN when a setpoint was refused in the window (malformed or out of the machine's reach), ERROR
+when a cylinder left its stroke or its linkage could not close, OK otherwise. Levels are
+diagnostic_msgs/DiagnosticStatus's numbers; each report names the last reason behind its level.
+"""
+
+OK, WARN, ERROR = 0, 1, 2
+
+
+class DiagnosticsWindow:
+    """Counts answers, refusals and cylinder problems; reports each window against the last."""
+
+    def __init__(self):
+        self.counts = {'answered': 0, 'rejected': 0, 'cylinder_problems': 0}
+        self._reported = dict(self.counts)
+        self._last_rejection = ''
+        self._last_cylinder_problem = ''
+
+    def refused(self, reason: str) -> None:
+        """Count a refused setpoint and keep its reason."""
+        self.counts['rejected'] += 1
+        self._last_rejection = reason
+
+    def answered(self, cylinder_problems) -> None:
+        """Count an answered setpoint and the cylinder problems (texts) of its answer."""
+        self.counts['answered'] += 1
+        if cylinder_problems:
+            self.counts['cylinder_problems'] += 1
+            self._last_cylinder_problem = '; '.join(cylinder_problems)
+
+    @property
+    def last_cylinder_problem(self) -> str:
+        """Return the newest cylinder problem, as logged."""
+        return self._last_cylinder_problem
+
+    def reports(self) -> list[tuple[str, int, str, dict]]:
+        """Return (name, level, message, values) of the window since the last call; start anew."""
+        counts, reported = self.counts, self._reported
+        refused = counts['rejected'] > reported['rejected']
+        problems = counts['cylinder_problems'] > reported['cylinder_problems']
+        self._reported = dict(counts)
+        return [
+            ('setpoints', WARN if refused else OK,
+             self._last_rejection if refused else 'setpoints valid',
+             {'answered_count': counts['answered'], 'rejected_count': counts['rejected']}),
+            ('cylinders', ERROR if problems else OK,
+             self._last_cylinder_problem if problems else 'every cylinder within its stroke',
+             {'problem_count': counts['cylinder_problems']}),
+        ]

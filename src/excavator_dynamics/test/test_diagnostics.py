@@ -1,0 +1,32 @@
+"""The dynamics diagnostics window: a level for what happened since the last report, not ever."""
+
+from excavator_dynamics.core.diagnostics import DiagnosticsWindow, ERROR, OK, WARN
+
+
+def _levels(reports):
+    return {name: (level, message) for name, level, message, _ in reports}
+
+
+def test_a_refusal_warns_in_its_window_only_and_names_the_last_reason():
+    window = DiagnosticsWindow()
+    window.answered([])
+    window.refused('NaN in positions')
+    window.refused('unknown joint stick')
+    first = window.reports()
+    assert _levels(first)['setpoints'] == (WARN, 'unknown joint stick')
+    assert first[0][3] == {'answered_count': 1, 'rejected_count': 2}
+    window.answered([])
+    assert _levels(window.reports()) == {'setpoints': (OK, 'setpoints valid'),
+                                         'cylinders': (OK, 'every cylinder within its stroke')}
+
+
+def test_a_cylinder_problem_is_an_error_joined_and_counted_once_per_setpoint():
+    window = DiagnosticsWindow()
+    window.answered(['arm_cylinder beyond its stroke', 'bucket linkage open'])
+    window.answered([])
+    reports = window.reports()
+    assert _levels(reports)['cylinders'] == (
+        ERROR, 'arm_cylinder beyond its stroke; bucket linkage open')
+    assert reports[1][3] == {'problem_count': 1}
+    assert window.last_cylinder_problem == 'arm_cylinder beyond its stroke; bucket linkage open'
+    assert _levels(window.reports())['cylinders'][0] == OK
