@@ -35,15 +35,15 @@ from excavator_bringup.stack import (
     RECORDER, run_values, setpoint_rate_hz, stack_machine, stack_parameters, started_nodes,
     TRAJECTORY)
 from excavator_description import MachineDescriptionError
-from excavator_description.input_checks import bounded_reason, check_within, InputRejected
+from excavator_description.input_checks import bounded_reason
 from excavator_description.params_file import node_parameters
 from excavator_dynamics.core.setpoints import SetpointLimits
 from excavator_hydraulics.core.sizing import NoFeasibleBore
 from excavator_ros_common.node_main import StopFlag
 from excavator_ros_common.topics import DEFAULT_NAMESPACE, qualified, SETPOINT_TOPIC
 from excavator_trajectory.core.quintic import (
-    DigCycle, Mode, REFERENCE_CYCLE_TIME_S, REFERENCE_DIG_GOAL_RAD, REFERENCE_DIG_START_RAD,
-    REFERENCE_RATE_HZ)
+    checked_dig_cycle, DigCycle, Mode, REFERENCE_CYCLE_TIME_S, REFERENCE_DIG_GOAL_RAD,
+    REFERENCE_DIG_START_RAD, REFERENCE_RATE_HZ, TrajectoryParameterError)
 import rclpy
 from rclpy.signals import SignalHandlerOptions
 
@@ -359,9 +359,8 @@ def offline_report(args, output: Path) -> None:
     """Sample the parameter file's dig at its rate through the cores, without the live stack."""
     machine = stack_machine(args.params_file, args.machine_file)
     trajectory = trajectory_parameters(args.params_file)
-    for key in ('start_position_rad', 'goal_position_rad'):
-        check_within(key, trajectory[key], machine.joint_lower_limit_rad,
-                     machine.joint_upper_limit_rad, machine.joint_names)
+    checked_dig_cycle(machine, trajectory['start_position_rad'],  # trajectory_node's rule
+                      trajectory['goal_position_rad'], trajectory['cycle_time_s'], Mode.ONCE)
     samples = planned_dig(trajectory)
     print(dig_report(machine, trajectory, samples, None, output / 'report',
                      sweep=not args.no_sweep))
@@ -384,7 +383,7 @@ def main(argv=None):
         try:
             offline_report(args, output)
         except (KeyError, MachineDescriptionError, NoFeasibleBore, OSError,
-                InputRejected) as error:
+                TrajectoryParameterError) as error:
             sys.exit(f'dig_cycle: {error}')
         return
     stop = StopFlag(STOP_SIGNALS)

@@ -6,24 +6,19 @@ are sampled as they fall due and the plan is decimated to MAX_PLAN_POINTS, so me
 """
 
 from builtin_interfaces.msg import Duration
-from excavator_description.input_checks import check_within, InputRejected
 from excavator_ros_common.node_main import run_node
 from excavator_ros_common.parameters import (
     declare_read_only, float_range, MachineDescriptionRejected, MachineParameters)
 from excavator_ros_common.topics import NAMESPACE, PLAN_TOPIC, SETPOINT_TOPIC, STREAM_DEPTH
 from excavator_trajectory.core.quintic import (
-    DigCycle, MAX_PLAN_POINTS, Mode, REFERENCE_CYCLE_TIME_S, REFERENCE_DIG_GOAL_RAD,
-    REFERENCE_DIG_START_RAD, REFERENCE_RATE_HZ, SetpointSampler)
+    checked_dig_cycle, MAX_PLAN_POINTS, Mode, REFERENCE_CYCLE_TIME_S, REFERENCE_DIG_GOAL_RAD,
+    REFERENCE_DIG_START_RAD, REFERENCE_RATE_HZ, SetpointSampler, TrajectoryParameterError)
 from excavator_trajectory.core.schedule import due_range, time_from_start_ns
 from rcl_interfaces.msg import IntegerRange
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-
-
-class TrajectoryParameterError(ValueError):
-    """A trajectory parameter the node cannot run with; the message names it."""
 
 
 def _duration(nanoseconds: int) -> Duration:
@@ -57,7 +52,7 @@ class TrajectoryNode(Node):
                                            'start only once this many setpoint subscribers match',
                                            integer_range=[IntegerRange(from_value=0, to_value=64,
                                                                        step=1)])
-        self._cycle = self._make_cycle(machine, start, goal, cycle_time, mode)
+        self._cycle = checked_dig_cycle(machine, start, goal, cycle_time, mode)
         self._sampler = SetpointSampler(self._cycle, self._rate_hz)
         self._count = self._cycle.setpoint_count(self._rate_hz)
 
@@ -81,24 +76,6 @@ class TrajectoryNode(Node):
         self.get_logger().info(
             f'{self._cycle.mode.value} dig cycle over {cycle_time:g} s at {self._rate_hz:g} Hz, '
             f'{setpoints} on {self._setpoint_pub.topic_name}')
-
-    def _make_cycle(self, machine, start, goal, cycle_time, mode) -> DigCycle:
-        try:
-            mode = Mode(mode)
-        except ValueError:
-            raise TrajectoryParameterError(
-                f'mode: {mode!r} is not one of {[m.value for m in Mode]}') from None
-        for name, value in (('start_position_rad', start), ('goal_position_rad', goal)):
-            count = 0 if value is None else len(value)  # `-p name:=[]` leaves no value at all
-            if count != len(self._joint_names):
-                raise TrajectoryParameterError(
-                    f'{name}: expected {len(self._joint_names)} values, got {count}')
-            try:
-                check_within(name, value, machine.joint_lower_limit_rad,
-                             machine.joint_upper_limit_rad, self._joint_names)
-            except InputRejected as error:
-                raise TrajectoryParameterError(str(error)) from None
-        return DigCycle(list(start), list(goal), cycle_time, mode)
 
     def _publish_plan(self, start_ns: int) -> None:
         samples = self._cycle.sample(self._cycle.plan_times(self._rate_hz, MAX_PLAN_POINTS))

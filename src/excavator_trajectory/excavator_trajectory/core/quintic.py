@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from enum import Enum
 import math
 
+from excavator_description.input_checks import check_within, InputRejected
 import numpy as np
 
 # The reference dig: the bucket, already 0.1 m into the ground, is pulled through a cut about
@@ -153,3 +154,31 @@ class SetpointSampler:
         samples = self._samples
         return (samples.position_rad[:, column], samples.velocity_rad_s[:, column],
                 samples.acceleration_rad_s2[:, column])
+
+
+class TrajectoryParameterError(ValueError):
+    """A trajectory parameter the node cannot run with; the message names it."""
+
+
+def checked_dig_cycle(machine, start, goal, cycle_time_s, mode) -> DigCycle:
+    """Return the DigCycle of these parameters, or refuse the first bad one by name.
+
+    The mode must be a Mode's value; start and goal one value per joint of ``machine``, within
+    its joint limits.
+    """
+    try:
+        mode = Mode(mode)
+    except ValueError:
+        raise TrajectoryParameterError(
+            f'mode: {mode!r} is not one of {[m.value for m in Mode]}') from None
+    names = list(machine.joint_names)
+    for name, value in (('start_position_rad', start), ('goal_position_rad', goal)):
+        count = 0 if value is None else len(value)  # `-p name:=[]` leaves no value at all
+        if count != len(names):
+            raise TrajectoryParameterError(f'{name}: expected {len(names)} values, got {count}')
+        try:
+            check_within(name, value, machine.joint_lower_limit_rad,
+                         machine.joint_upper_limit_rad, names)
+        except InputRejected as error:
+            raise TrajectoryParameterError(str(error)) from None
+    return DigCycle(list(start), list(goal), cycle_time_s, mode)
