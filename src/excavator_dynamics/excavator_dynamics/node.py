@@ -31,7 +31,7 @@ from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
+from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory
 
 LOG_THROTTLE_S = 1.0
@@ -72,12 +72,10 @@ class DynamicsNode(Node):
 
     def _use_machine(self, machine) -> None:
         self._machine = machine
-        # Each result is published before the next setpoint: the chain may refill one.
-        self._stream = SetpointStream(DynamicsChain(machine, reuse_result=True))
         self._limits = SetpointLimits.from_parameters(machine, self._bounds)
-        self._soil_state_message = SoilState()
-        self._soil_state_message.header.frame_id = payload_frame(machine)
-        # One message per topic, refilled for every setpoint (publish serializes it at once).
+        self._soil_state_message = SoilState(header=Header(frame_id=payload_frame(machine)))
+        # One message per topic and one chain result, refilled per setpoint: publish serializes.
+        self._stream = SetpointStream(DynamicsChain(machine, reuse_result=True))
         self._torques = JointState(name=list(machine.joint_names))
         self._cylinders = JointState(name=list(machine.cylinder_names))
         self._wrench = WrenchStamped()
