@@ -1,0 +1,24 @@
+"""The stack's per-setpoint messages as laid out on the wire: one shape per stream.
+
+A publisher serializes this message once (``cdr.CdrTemplate``) and rewrites its numbers per
+setpoint; a subscriber expects it (``cdr.CdrReader(..., expected=...)``) and reads a message of
+that layout in one call. Other layouts are still read, field by field.
+"""
+
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+
+def joint_state(names, frame_id: str = '') -> JointState:
+    """Return a JointState of ``names`` with a position, velocity and effort each (zeros)."""
+    zeros = [0.0] * len(names)
+    return JointState(header=Header(frame_id=frame_id), name=list(names), position=zeros,
+                      velocity=zeros, effort=zeros)
+
+
+def setpoint(names) -> JointTrajectory:
+    """Return a one-point JointTrajectory of ``names``: positions, velocities, accelerations."""
+    zeros = [0.0] * len(names)
+    return JointTrajectory(joint_names=list(names), points=[JointTrajectoryPoint(
+        positions=zeros, velocities=zeros, accelerations=zeros)])
