@@ -6,8 +6,6 @@ setpoints are logged at a bounded rate and counted on /diagnostics (core.diagnos
 non-finite is sent but the soil state's angles (NaN while the bucket is not cutting).
 """
 
-from array import array
-
 from diagnostic_msgs.msg import DiagnosticArray
 from excavator_description.input_checks import InputRejected, stamp_nanoseconds
 from excavator_description.urdf import machine_urdf, payload_frame, plane_to_base_floats
@@ -19,6 +17,8 @@ from excavator_dynamics.core.setpoints import (
     NS_PER_S, SetpointLimits, SetpointStream)
 from excavator_dynamics.core.soil import SOIL_STATE_FIELDS
 from excavator_msgs.msg import SoilState
+from excavator_ros_common import layouts
+from excavator_ros_common.cdr import CdrReader, CdrTemplate
 from excavator_ros_common.diagnostics import status
 from excavator_ros_common.node_main import run_node
 from excavator_ros_common.parameters import (
@@ -64,7 +64,7 @@ class DynamicsNode(Node):
         self._cylinder_pub = self.create_publisher(JointState, CYLINDER_TOPIC, STREAM_DEPTH)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         self.create_subscription(JointTrajectory, SETPOINT_TOPIC, self._on_setpoint,
-                                 STREAM_DEPTH)
+                                 STREAM_DEPTH, raw=True)
         self.create_timer(1.0, self._publish_diagnostics)
         self._window = DiagnosticsWindow()
         self.get_logger().info(f'answering {SETPOINT_TOPIC} with {TORQUE_TOPIC}, {SOIL_TOPIC}, '
@@ -73,18 +73,19 @@ class DynamicsNode(Node):
     def _use_machine(self, machine) -> None:
         self._machine = machine
         self._limits = SetpointLimits.from_parameters(machine, self._bounds)
-        self._soil_state_message = SoilState(header=Header(frame_id=payload_frame(machine)))
-        # One message per topic and one chain result, refilled per setpoint: publish serializes.
+        # One serialized message per topic and one chain result, refilled per setpoint.
         self._stream = SetpointStream(DynamicsChain(machine, reuse_result=True))
-        self._torques = JointState(name=list(machine.joint_names))
-        self._cylinders = JointState(name=list(machine.cylinder_names))
-        self._wrench = WrenchStamped()
-        self._wrench.header.frame_id = BASE_FRAME
+        self._setpoint_reader = CdrReader(JointTrajectory, layouts.setpoint(machine.joint_names))
+        self._torques = CdrTemplate(layouts.joint_state(machine.joint_names))
+        self._cylinders = CdrTemplate(layouts.joint_state(machine.cylinder_names))
+        self._wrench = CdrTemplate(WrenchStamped(header=Header(frame_id=BASE_FRAME)))
+        self._soil_state = CdrTemplate(SoilState(header=Header(frame_id=payload_frame(machine))))
         self._description_pub.publish(String(data=machine_urdf(
             machine, max_joint_speed_rad_s=self._bounds['max_joint_speed_rad_s'])))
 
-    def _on_setpoint(self, message: JointTrajectory) -> None:
+    def _on_setpoint(self, data: bytes) -> None:
         try:
+            message = self._setpoint_reader.read(data)
             setpoint = checked_setpoint(message.joint_names, message.points, self._limits)
             start = message.points[0].time_from_start
             result = self._stream.answer(setpoint, start.sec * NS_PER_S + start.nanosec,
@@ -100,19 +101,20 @@ class DynamicsNode(Node):
                                 throttle_duration_sec=LOG_THROTTLE_S)
 
     def _publish(self, stamp, setpoint, result) -> None:
+        stamp = (stamp.sec, stamp.nanosec)
         torques = self._torques
-        torques.header.stamp = stamp
-        torques.position = array('d', setpoint['positions'])
-        torques.velocity = array('d', setpoint['velocities'])
-        torques.effort = array('d', result.joint_torque_n_m.tobytes())
-        self._torque_pub.publish(torques)
-        self._joint_states_pub.publish(torques)
-        wrench = self._wrench
-        wrench.header.stamp = stamp
-        force = wrench.wrench.force
-        force.x, force.y, force.z = plane_to_base_floats(*result.soil.tip_force_n[:, 0].tolist())
-        self._soil_pub.publish(wrench)
-        self._soil_state_pub.publish(self._soil_state(stamp, result.soil))
+        torques.pack('header.stamp', *stamp)
+        torques.pack('position', *setpoint['positions'])
+        torques.pack('velocity', *setpoint['velocities'])
+        torques.pack('effort', *result.joint_torque_n_m[:, 0].tolist())
+        data = torques.data()
+        self._torque_pub.publish(data)
+        self._joint_states_pub.publish(data)
+        self._wrench.pack('header.stamp', *stamp)
+        self._wrench.pack('wrench.force', *plane_to_base_floats(
+            *result.soil.tip_force_n[:, 0].tolist()))
+        self._soil_pub.publish(self._wrench.data())
+        self._soil_state_pub.publish(self._soil_state_data(stamp, result.soil))
         cylinders = result.cylinders
         problems = sample_problems(self._machine, cylinders)
         self._window.answered(problems)
@@ -122,21 +124,20 @@ class DynamicsNode(Node):
         if not sample_publishable(cylinders):
             return
         message = self._cylinders
-        message.header.stamp = stamp
-        message.position = array('d', cylinders.length_m.tobytes())
-        message.velocity = array('d', cylinders.velocity_m_s.tobytes())
-        message.effort = array('d', cylinders.force_n.tobytes())
-        self._cylinder_pub.publish(message)
+        message.pack('header.stamp', *stamp)
+        message.pack('position', *cylinders.length_m[:, 0].tolist())
+        message.pack('velocity', *cylinders.velocity_m_s[:, 0].tolist())
+        message.pack('effort', *cylinders.force_n[:, 0].tolist())
+        self._cylinder_pub.publish(message.data())
 
-    def _soil_state(self, stamp, soil) -> SoilState:
-        state = self._soil_state_message
-        state.header.stamp = stamp
+    def _soil_state_data(self, stamp, soil) -> bytes:
+        state = self._soil_state
+        state.pack('header.stamp', *stamp)
         for field, name in SOIL_STATE_FIELDS.items():
-            setattr(state, field, float(getattr(soil, name)[0]))
-        centroid = state.payload_centroid
-        centroid.x, centroid.y, centroid.z = plane_to_base_floats(
-            *soil.payload_centroid_m[:, 0].tolist())
-        return state
+            state.pack(field, float(getattr(soil, name)[0]))
+        state.pack('payload_centroid', *plane_to_base_floats(
+            *soil.payload_centroid_m[:, 0].tolist()))
+        return state.data()
 
     def _publish_diagnostics(self) -> None:
         diagnostics = DiagnosticArray(status=[

@@ -16,7 +16,8 @@ from excavator_hydraulics.core.hydraulics import HydraulicModel
 from excavator_hydraulics.core.outputs import ratings, sample_figures
 from excavator_hydraulics.pairing import StampPairs
 from excavator_msgs.msg import HydraulicRatings, HydraulicState
-from excavator_ros_common.conversions import message_fields
+from excavator_ros_common import layouts
+from excavator_ros_common.cdr import CdrReader, CdrTemplate
 from excavator_ros_common.diagnostics import status
 from excavator_ros_common.node_main import run_node
 from excavator_ros_common.parameters import (
@@ -66,9 +67,9 @@ class HydraulicsNode(Node):
         self._reported = dict(self._counts)
         self._last_rejection = ''
         self._inputs = tuple(self.create_subscription(
-            JointState, topic, lambda message, side=side: self._take(side, message),
-            STREAM_DEPTH) for side, topic in (('torques', TORQUE_TOPIC),
-                                              ('cylinders', CYLINDER_TOPIC)))
+            JointState, topic, lambda data, side=side: self._take(side, data), STREAM_DEPTH,
+            raw=True) for side, topic in (('torques', TORQUE_TOPIC),
+                                          ('cylinders', CYLINDER_TOPIC)))
         self.create_timer(1.0 / rate_hz, self._publish_diagnostics)
         self.get_logger().info(f'answering {TORQUE_TOPIC} + {CYLINDER_TOPIC} (paired by stamp) '
                                f'on {HYDRAULIC_STATE_TOPIC}')
@@ -78,14 +79,16 @@ class HydraulicsNode(Node):
         self._joint_names = list(machine.joint_names)
         self._cylinder_names = list(machine.cylinder_names)
         self._names = {'torques': self._joint_names, 'cylinders': self._cylinder_names}
-        # One message refilled for every sample (publish serializes it at once).
-        self._state = HydraulicState(cylinder_names=self._cylinder_names,
-                                     joint_names=self._joint_names)
+        self._readers = {side: CdrReader(JointState, layouts.joint_state(names))
+                         for side, names in self._names.items()}
+        # One serialized message refilled for every sample, laid out at the first one.
+        self._state = None
         self._ratings_pub.publish(HydraulicRatings(cylinder_names=self._cylinder_names,
                                                    **ratings(self._model)))
 
-    def _take(self, side, message: JointState) -> None:
+    def _take(self, side, data: bytes) -> None:
         try:
+            message = self._readers[side].read(data)
             checked = ordered_floats(message.name, self._names[side], {
                 'velocity': message.velocity, 'effort': message.effort})
             stamp_ns = stamp_nanoseconds(message.header.stamp)
@@ -114,11 +117,12 @@ class HydraulicsNode(Node):
             self.get_logger().error(f'paired sample refused: {error}',
                                     throttle_duration_sec=LOG_THROTTLE_S)
             return
-        message = self._state
-        message.header.stamp = stamp
-        for name, value in message_fields(figures).items():
-            setattr(message, name, value)
-        self._state_pub.publish(message)
+        if self._state is None:
+            self._state = CdrTemplate(HydraulicState(
+                cylinder_names=self._cylinder_names, joint_names=self._joint_names, **figures))
+        self._state.pack('header.stamp', stamp.sec, stamp.nanosec)
+        self._state.fill(figures)
+        self._state_pub.publish(self._state.data())
         self._window.append(sample)
         self._counts['answered'] += 1
 

@@ -6,6 +6,8 @@ are sampled as they fall due and the plan is decimated to MAX_PLAN_POINTS, so me
 """
 
 from builtin_interfaces.msg import Duration
+from excavator_ros_common import layouts
+from excavator_ros_common.cdr import CdrTemplate
 from excavator_ros_common.node_main import run_node
 from excavator_ros_common.parameters import (
     declare_read_only, float_range, MachineDescriptionRejected, MachineParameters)
@@ -13,7 +15,7 @@ from excavator_ros_common.topics import NAMESPACE, PLAN_TOPIC, SETPOINT_TOPIC, S
 from excavator_trajectory.core.quintic import (
     checked_dig_cycle, MAX_PLAN_POINTS, Mode, REFERENCE_CYCLE_TIME_S, REFERENCE_DIG_GOAL_RAD,
     REFERENCE_DIG_START_RAD, REFERENCE_RATE_HZ, SetpointSampler, TrajectoryParameterError)
-from excavator_trajectory.core.schedule import due_range, time_from_start_ns
+from excavator_trajectory.core.schedule import due_range, NS_PER_S, time_from_start_ns
 from rcl_interfaces.msg import IntegerRange
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -22,7 +24,8 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 
 def _duration(nanoseconds: int) -> Duration:
-    return Duration(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
+    sec, nanosec = divmod(nanoseconds, NS_PER_S)
+    return Duration(sec=sec, nanosec=nanosec)
 
 
 class TrajectoryNode(Node):
@@ -64,9 +67,8 @@ class TrajectoryNode(Node):
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
                              reliability=ReliabilityPolicy.RELIABLE)
         self._plan_pub = self.create_publisher(JointTrajectory, PLAN_TOPIC, latched)
-        self._message = JointTrajectory(joint_names=self._joint_names)
-        self._point = JointTrajectoryPoint()
-        self._message.points = [self._point]
+        # One serialized setpoint, its numbers rewritten per setpoint (publish takes bytes).
+        self._setpoint = CdrTemplate(layouts.setpoint(self._joint_names))
         self._created_ns = self.get_clock().now().nanoseconds
         self._start_ns = None
         self._next_index = 0
@@ -111,13 +113,13 @@ class TrajectoryNode(Node):
     def _publish_setpoint(self, index: int) -> None:
         positions, velocities, accelerations = self._sampler.at(index)
         offset_ns = time_from_start_ns(index, self._rate_hz)
-        point = self._point
-        point.positions = positions.tolist()
-        point.velocities = velocities.tolist()
-        point.accelerations = accelerations.tolist()
-        point.time_from_start = _duration(offset_ns)
-        self._message.header.stamp = Time(nanoseconds=self._start_ns + offset_ns).to_msg()
-        self._setpoint_pub.publish(self._message)
+        setpoint = self._setpoint
+        setpoint.pack('points.0.positions', *positions.tolist())
+        setpoint.pack('points.0.velocities', *velocities.tolist())
+        setpoint.pack('points.0.accelerations', *accelerations.tolist())
+        setpoint.pack('points.0.time_from_start', *divmod(offset_ns, NS_PER_S))
+        setpoint.pack('header.stamp', *divmod(self._start_ns + offset_ns, NS_PER_S))
+        self._setpoint_pub.publish(setpoint.data())
 
     def _finish(self) -> None:
         self._timer.cancel()
