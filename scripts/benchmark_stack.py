@@ -2,9 +2,11 @@
 """Benchmark the live stack against its floor, relays of the same topology; print both, and ratios.
 
 For each executor and rate, in one invocation: the floor (a relay_node per node of the stack's
-declaration: the same topics, message types and messages per setpoint, no computation, each its
-own process with the same executor), then the stack itself. Each node is started once the node
-before it answers, so its start-up (process start -> first answer, goal under 2 s) is measured.
+declaration: the same topics, message types and messages per setpoint, no computation, each
+its own process with the same executor), the raw floor (the same relays taking and sending
+serialized bytes, as the stack's nodes do), then the stack itself. Each node is started once
+the node before it answers, so its start-up (process start -> first answer, goal under 2 s) is
+measured.
 Over the measuring window: the setpoints lost (stamps on the grid not answered by the last
 output), stamp -> last output latency (p50, p99, max), and each process's CPU share of one core
 from /proc. ``--load`` runs a CPU hog pinned to one core meanwhile (bounded in time, stopped with
@@ -92,16 +94,20 @@ def measure(kind: str, executor: str, rate_hz: float, args, log_dir: Path) -> di
 
 
 def print_table(executor: str, rate_hz: float, results: dict) -> None:
-    """Print each figure of the stack beside the floor's, and their ratio."""
-    floor, stack = results['floor'], results['stack']
+    """Print each figure of the stack beside each floor's, and their ratios."""
+    stack, floors = results['stack'], [kind for kind in KINDS if kind != 'stack']
     print(f'\nexecutor {executor}, {rate_hz:g} Hz; output {last_output(chain())}')
-    print(f'  {"figure":44s} {"stack":>10s} {"floor":>10s} {"stack/floor":>12s}')
+    print(f'  {"figure":44s} {"stack":>10s}' + ''.join(
+        f' {kind:>10s} {"stack/" + kind.split()[0]:>12s}' for kind in floors))
     for name in stack:
         if name == 'load':
             continue
-        value, base = stack[name], floor.get(name, float('nan'))
-        ratio = f'{value / base:11.1f}x' if base else f'{"-":>12s}'
-        print(f'  {name:44s} {_text(value):>10s} {_text(base):>10s} {ratio}')
+        line = f'  {name:44s} {_text(stack[name]):>10s}'
+        for kind in floors:
+            base = results[kind].get(name, float('nan'))
+            ratio = f'{stack[name] / base:11.1f}x' if base else f'{"-":>12s}'
+            line += f' {_text(base):>10s} {ratio}'
+        print(line)
     for kind in KINDS:
         print(f'  {kind}: {results[kind]["load"]} over the window')
 

@@ -8,21 +8,27 @@ long as the machine has joints) and restamped. A node without inputs (the trajec
 source: once ``wait_for_subscribers`` match its first stream it publishes on trajectory_node's
 stamp grid and catch-up schedule at ``publish_rate_hz``. Latched outputs go out once at start.
 Spun by the nodes' own ``main`` (``run_node``), so its ``executor`` parameter is theirs.
+With ``raw:=true`` it is the cheapest relay rclpy allows: inputs taken as serialized bytes (the
+stamp read from them) and each answer a serialized message restamped in place
+(excavator_ros_common.cdr), the path the stack's nodes take, without their reading and checks.
 
 Usage: relay_node.py --ros-args -r __node:=dynamics_relay -p mirror:=dynamics_node
 """
 
+import struct
+
 from excavator_bringup.stack import NODES, PER_SETPOINT
 from excavator_bringup.topics import import_message, stream_qos
 from excavator_description import load_machine
+from excavator_ros_common.cdr import CdrTemplate
 from excavator_ros_common.node_main import run_node
 from excavator_ros_common.parameters import declare_read_only
 from excavator_ros_common.topics import NAMESPACE, STREAM_DEPTH
 from excavator_trajectory.core.schedule import due_range, time_from_start_ns
 from rclpy.node import Node
-from rclpy.time import Time
 
 SEQUENCE = 'sequence<'
+STAMP = struct.Struct('<iI')  # header.stamp, right after the 4-byte CDR encapsulation
 
 
 class RelayRefused(ValueError):
@@ -61,10 +67,10 @@ class RelayNode(Node):
         node = next((n for n in NODES if n.executable == mirror and n.outputs), None)
         if node is None:
             raise RelayRefused(f'mirror: {mirror!r} is no publishing node of the stack')
+        self._raw = declare_read_only(self, 'raw', False, 'serialized messages in and out')
         names = list(load_machine().joint_names)
         self._answers = [(self.create_publisher(import_message(s.type_name), s.topic,
-                                                stream_qos(s)), filled(import_message(s.type_name),
-                                                                       names))
+                                                stream_qos(s)), self._answer_message(s, names))
                          for s in node.outputs if s.rate == PER_SETPOINT]
         for stream in (s for s in node.outputs if s.latched):
             message_class = import_message(stream.type_name)
@@ -74,7 +80,8 @@ class RelayNode(Node):
         self._pending = {}
         for topic in node.inputs:
             type_name = next(s.type_name for n in NODES for s in n.outputs if s.topic == topic)
-            self.create_subscription(import_message(type_name), topic, self._take, STREAM_DEPTH)
+            self.create_subscription(import_message(type_name), topic, self._take, STREAM_DEPTH,
+                                     raw=self._raw)
         if not node.inputs:
             self._rate_hz = declare_read_only(self, 'publish_rate_hz', 1000.0, 'setpoint rate')
             self._wait_for = declare_read_only(self, 'wait_for_subscribers', 1,
@@ -84,21 +91,32 @@ class RelayNode(Node):
         self.get_logger().info(f'relaying {list(node.inputs)} to '
                                f'{[s.topic for s in node.outputs]} as {mirror}')
 
+    def _answer_message(self, stream, names):
+        message = filled(import_message(stream.type_name), names)
+        return CdrTemplate(message) if self._raw else message
+
     def _take(self, message) -> None:
-        stamp = message.header.stamp
-        key = (stamp.sec, stamp.nanosec)
+        if self._raw:
+            key = STAMP.unpack_from(message, 4)
+        else:
+            key = (message.header.stamp.sec, message.header.stamp.nanosec)
         seen = self._pending.pop(key, 0) + 1
         if seen < self._inputs:
             self._pending[key] = seen
             if len(self._pending) > STREAM_DEPTH:
                 del self._pending[next(iter(self._pending))]
             return
-        self._answer(stamp)
+        self._answer(key)
 
-    def _answer(self, stamp) -> None:
+    def _answer(self, stamp: tuple) -> None:
+        """Publish every answer stamped ``stamp`` (sec, nanosec)."""
         for publisher, message in self._answers:
-            message.header.stamp = stamp
-            publisher.publish(message)
+            if self._raw:
+                message.pack('header.stamp', *stamp)
+                publisher.publish(message.data())
+            else:
+                message.header.stamp.sec, message.header.stamp.nanosec = stamp
+                publisher.publish(message)
 
     def _tick(self) -> None:
         now_ns = self.get_clock().now().nanoseconds
@@ -108,7 +126,7 @@ class RelayNode(Node):
             self._start_ns = now_ns
         for index in due_range(now_ns - self._start_ns, self._rate_hz, self._next_index):
             offset_ns = time_from_start_ns(index, self._rate_hz)
-            self._answer(Time(nanoseconds=self._start_ns + offset_ns).to_msg())
+            self._answer(divmod(self._start_ns + offset_ns, 1_000_000_000))
             self._next_index = index + 1
 
 

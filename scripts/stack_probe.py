@@ -27,7 +27,9 @@ import rclpy
 RELAY = Path(__file__).resolve().parent / 'relay_node.py'
 CLOCK_TICKS_S = os.sysconf('SC_CLK_TCK')
 STAMP = struct.Struct('<iI')  # header.stamp, right after the 4-byte CDR encapsulation
-KINDS = ('floor', 'stack')
+# The relay floor (message objects, as rclpy's examples), the raw floor (serialized bytes in
+# and out, the path the stack's nodes take) and the stack.
+KINDS = ('floor', 'raw floor', 'stack')
 LOG_TIME = re.compile(r'^\[\w+\] \[(\d+\.\d+)\]', re.MULTILINE)
 
 
@@ -123,7 +125,7 @@ class Probe:
 
 
 def start_node(node, kind: str, executor: str, rate_hz: float, env, log_path):
-    """Start ``node`` of the stack ('stack') or its relay ('floor') with ``executor``."""
+    """Start ``node`` of the stack ('stack') or its relay (a floor) with ``executor``."""
     parameters = {'executor': executor}
     if not node.inputs:  # the source: starts once the probe listens, at once
         parameters.update(publish_rate_hz=rate_hz, wait_for_subscribers=1)
@@ -132,7 +134,7 @@ def start_node(node, kind: str, executor: str, rate_hz: float, env, log_path):
     if kind == 'stack':
         return processes.start(node.package, node.executable,
                                processes.ros_arguments(parameters), env=env, log_path=log_path)
-    parameters['mirror'] = node.executable
+    parameters.update(mirror=node.executable, raw=kind == 'raw floor')
     arguments = processes.ros_arguments(parameters, {'__node': f'{node.executable}_relay'})
     return processes.ManagedProcess([sys.executable, RELAY, *arguments], env=env,
                                     log_path=log_path)
@@ -149,7 +151,8 @@ def start_chain(kind: str, executor: str, rate_hz: float, probe: Probe, log_dir:
     env = processes.ros_env()
     startup_s = {}
     for node in chain():
-        log_path = log_dir / f'{kind}_{executor}_{rate_hz:g}hz_{node.executable}.log'
+        log_name = f'{kind.replace(" ", "_")}_{executor}_{rate_hz:g}hz_{node.executable}.log'
+        log_path = log_dir / log_name
         started_ns = time.time_ns()
         process = start_node(node, kind, executor, rate_hz, env, log_path)
         started.append(process)
