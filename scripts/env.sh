@@ -1,5 +1,6 @@
 # Source this file: the project's virtual environment, the built workspace, and DDS kept on this
-# machine. ROS_DOMAIN_ID is kept if set, else drawn per shell so parallel runs never cross.
+# machine (with the project's Fast DDS profile unless one is set). ROS_DOMAIN_ID is kept if set,
+# else drawn per shell so parallel runs never cross.
 _nounset="$(set -o | grep -q "nounset *on" && echo 1 || true)"
 set +u  # colcon's setup scripts read unset variables
 _repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -12,7 +13,12 @@ if [ -f "$_repo/ros_ws/install/setup.bash" ]; then
   . "$_repo/ros_ws/install/setup.bash"
 fi
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# The project's Fast DDS profile (discovery announced every 0.25 s), found through the ament
+# index, unless a profile is set already; excavator_bringup.dds_profile names the variable.
+if _profile="$(python -m excavator_bringup.dds_profile 2>/dev/null)"; then
+  eval "$_profile"
+fi
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( ($$ % 100) + 1 ))}"
 export PYTHONUNBUFFERED=1
 [ -n "$_nounset" ] && set -u
-unset _repo _nounset
+unset _repo _nounset _profile

@@ -14,6 +14,7 @@ import subprocess
 import time
 
 from ament_index_python.packages import get_package_prefix, PackageNotFoundError
+from excavator_bringup import dds_profile
 
 
 PR_SET_PDEATHSIG = 1  # from <linux/prctl.h>
@@ -40,8 +41,12 @@ def find_executable(package: str, executable: str) -> Path:
 
 
 def ros_env(domain_id=None, **extra) -> dict:
-    """Return this environment with DDS kept on localhost and the given domain, if any."""
-    env = dict(os.environ)
+    """Return this environment with DDS kept on localhost and the given domain, if any.
+
+    The project's Fast DDS profile (``dds_profile``: discovery announced every 0.25 s) is set
+    unless this environment names one already; ``extra`` may name another.
+    """
+    env = dds_profile.with_profile(dict(os.environ))
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env['PYTHONUNBUFFERED'] = '1'
     if domain_id is not None:
