@@ -9,15 +9,19 @@ shuts launch down when trajectory_node reports the end of its dig (after a grace
 last outputs to reach the recorder); any process that exits ends the run as well.
 robot_state_publisher (and RViz with rviz:=true) run where installed, given the robot
 description dynamics_node publishes for the same parameter and machine files. With
-record:=false, give a parameter file whose trajectory_node waits for one subscriber.
+record:=false, give a parameter file whose trajectory_node waits for one subscriber. Every
+process gets the project's Fast DDS profile (excavator_bringup.dds_profile: discovery announced
+every 0.25 s) unless FASTRTPS_DEFAULT_PROFILES_FILE is set, whose value is then kept.
 
 Written against the Jazzy launch API documentation (docs.ros.org/en/jazzy/p/launch and
-p/launch_ros): launch.actions DeclareLaunchArgument, OpaqueFunction (its function gets the
+p/launch_ros): launch.actions DeclareLaunchArgument, SetEnvironmentVariable (name, value:
+later processes get it), OpaqueFunction (its function gets the
 LaunchContext, whose ``launch_configurations`` hold the resolved arguments, and returns
 actions), GroupAction, RegisterEventHandler, TimerAction, EmitEvent; launch.events.Shutdown;
 launch.event_handlers OnProcessIO (on_stdout/on_stderr get a ProcessIO event with ``text``
 bytes) and OnProcessExit (no target_action: any process); launch.conditions IfCondition;
-launch.substitutions LaunchConfiguration, PathJoinSubstitution; launch_ros.actions Node and
+launch.substitutions LaunchConfiguration, PathJoinSubstitution, EnvironmentVariable (name,
+default_value: the variable's value if set, else the default); launch_ros.actions Node and
 PushROSNamespace; launch_ros.substitutions FindPackageShare; launch_ros.parameter_descriptions
 ParameterValue (value_type=str for text, so no text, the URDF included, is parsed as YAML).
 """
@@ -26,6 +30,7 @@ import os
 
 from ament_index_python.packages import get_package_share_directory
 from ament_index_python.resources import has_resource
+from excavator_bringup import dds_profile
 from excavator_bringup.stack import (
     ARGUMENTS, DONE_TEXT, fresh_output_dir, run_values, stack_parameters, stack_urdf,
     started_nodes, switched_on, TRAJECTORY)
@@ -77,19 +82,24 @@ def generate_launch_description():
     """Return the stack's LaunchDescription (launch is imported here: CI has none)."""
     from launch import LaunchDescription
     from launch.actions import (
-        DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler)
+        DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler,
+        SetEnvironmentVariable)
     from launch.conditions import IfCondition
     from launch.event_handlers import OnProcessExit
     from launch.events import Shutdown
-    from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
+    from launch.substitutions import (
+        EnvironmentVariable, LaunchConfiguration, PathJoinSubstitution)
     from launch_ros.actions import Node
     from launch_ros.substitutions import FindPackageShare
 
     share = get_package_share_directory('excavator_bringup')
     defaults = {**DEFAULTS, 'output_dir': fresh_output_dir(),
                 'params_file': os.path.join(share, 'config', 'dig_cycle.yaml')}
-    entities = [DeclareLaunchArgument(name, default_value=defaults[name], description=text)
-                for name, text in ARGUMENTS.items()]
+    # First, so that every process below starts with it; the user's value, if set, is kept.
+    entities = [SetEnvironmentVariable(dds_profile.VARIABLE, EnvironmentVariable(
+        dds_profile.VARIABLE, default_value=dds_profile.profile_path()))]
+    entities += [DeclareLaunchArgument(name, default_value=defaults[name], description=text)
+                 for name, text in ARGUMENTS.items()]
     entities.append(DeclareLaunchArgument('rviz', default_value='false',
                                           description='start RViz with the installed config'))
     entities.append(OpaqueFunction(function=_stack))

@@ -10,7 +10,7 @@ import sys
 import types
 
 from ament_index_python.packages import get_package_share_directory
-from excavator_bringup import dig_cycle
+from excavator_bringup import dds_profile, dig_cycle
 from excavator_bringup.stack import (
     ARGUMENTS, BAG_DIRECTORY, DONE_TEXT, MATCHED_TEXT, NODES, PER_SETPOINT, RECORDER,
     run_values, setpoint_rate_hz, stack_machine, stack_parameters, stack_urdf, started_nodes,
@@ -23,11 +23,12 @@ import yaml
 LAUNCH_API = {
     'launch': ['LaunchDescription'],
     'launch.actions': ['DeclareLaunchArgument', 'EmitEvent', 'GroupAction', 'OpaqueFunction',
-                       'RegisterEventHandler', 'TimerAction'],
+                       'RegisterEventHandler', 'SetEnvironmentVariable', 'TimerAction'],
     'launch.conditions': ['IfCondition'],
     'launch.event_handlers': ['OnProcessExit', 'OnProcessIO'],
     'launch.events': ['Shutdown'],
-    'launch.substitutions': ['LaunchConfiguration', 'PathJoinSubstitution'],
+    'launch.substitutions': ['EnvironmentVariable', 'LaunchConfiguration',
+                             'PathJoinSubstitution'],
     'launch_ros': [],
     'launch_ros.actions': ['Node', 'PushROSNamespace'],
     'launch_ros.parameter_descriptions': ['ParameterValue'],
@@ -161,6 +162,17 @@ def test_launch_arguments_and_a_fresh_output_directory(api):
     assert first['namespace'] == 'excavator'
     assert first['output_dir'] != second['output_dir']
     assert not Path(first['output_dir']).exists()
+
+
+def test_every_process_of_the_launch_gets_the_dds_profile_or_the_users(api):
+    entities = _description(api)
+    first, *rest = entities
+    # Launch's EnvironmentVariable is the variable's value where set (even empty), else the
+    # default: the user's profile is kept, ours given otherwise.
+    assert first == api['SetEnvironmentVariable'](dds_profile.VARIABLE, api[
+        'EnvironmentVariable'](dds_profile.VARIABLE, default_value=dds_profile.profile_path()))
+    assert not _of(rest, api['SetEnvironmentVariable'])
+    assert dds_profile.profile_path() == str(SHARE / 'config' / dds_profile.FILE_NAME)
 
 
 def test_the_end_of_a_once_dig_and_any_exit_shut_launch_down(api):
