@@ -72,7 +72,7 @@ class CdrReader:
     """
 
     def __init__(self, cls, expected=None):
-        self.type_name = f'{cls.__module__.split(".")[0]}/{cls.__name__}'
+        self.type_name = f'{cls.__module__.split(".")[0]}/msg/{cls.__name__}'
         self._plan = _plan(cls)
         self._expected = None if expected is None else CdrTemplate(expected)
 
