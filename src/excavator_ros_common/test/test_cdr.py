@@ -21,8 +21,10 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 NAMES = ['boom', 'arm', 'bucket']
 floats = st.floats(allow_nan=True, allow_infinity=True, width=64)
-names = st.lists(st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\0'),
-                         max_size=12), max_size=5)
+# ROS strings are C strings: no NUL inside (rclpy would cut the string there).
+texts = st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\0'),
+                max_size=12)
+names = st.lists(texts, max_size=5)
 float_lists = st.lists(floats, max_size=6)
 stamps = st.tuples(st.integers(-2**31, 2**31 - 1), st.integers(0, 2**32 - 1))
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
@@ -75,7 +77,7 @@ def _trajectory(stamp, joint_names, points) -> JointTrajectory:
 
 
 @settings(max_examples=300, deadline=None)
-@given(stamps, st.text(max_size=20), names, float_lists, float_lists, float_lists)
+@given(stamps, texts, names, float_lists, float_lists, float_lists)
 def test_arbitrary_joint_states_read_as_rclpy_sent_them(
         stamp, frame_id, joint_names, position, velocity, effort):
     sent = _joint_state(stamp, frame_id, joint_names, position, velocity, effort)
