@@ -111,8 +111,7 @@ class DynamicsNode(Node):
         self._torque_pub.publish(data)
         self._joint_states_pub.publish(data)
         self._wrench.pack('header.stamp', *stamp)
-        self._wrench.pack('wrench.force', *plane_to_base_floats(
-            *result.soil.tip_force_n[:, 0].tolist()))
+        self._wrench.pack('wrench.force', *plane_to_base_floats(*result.soil.tip_force_n[:, 0]))
         self._soil_pub.publish(self._wrench.data())
         self._soil_state_pub.publish(self._soil_state_data(stamp, result.soil))
         cylinders = result.cylinders
