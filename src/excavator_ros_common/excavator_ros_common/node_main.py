@@ -16,6 +16,7 @@ down under a running callback) and a repeated signal (a terminal's Ctrl-C under 
 arrives twice) changes nothing. A stopped node exits with code 0.
 """
 
+import gc
 import signal
 import sys
 
@@ -124,6 +125,10 @@ def run_node(factory, name: str, refusals=(), args=None, on_exit=None) -> None:
         rclpy.logging.get_logger(name).fatal(f'refusing to start: {bounded_reason(error)}')
         rclpy.try_shutdown()
         sys.exit(2)
+    # Everything built so far lives as long as the node: out of the cyclic collector's reach,
+    # its collections scan only what callbacks allocate (a full one scanned ~40,000 objects of
+    # rclpy, numpy and scipy: 11 ms, a stall of the setpoint path at 1 kHz; now microseconds).
+    gc.freeze()
     try:
         executor.add_node(node)
         while not stop.is_set and getattr(node, 'failure', None) is None and rclpy.ok(
