@@ -15,8 +15,6 @@ stamp read from them) and each answer a serialized message restamped in place
 Usage: relay_node.py --ros-args -r __node:=dynamics_relay -p mirror:=dynamics_node
 """
 
-import struct
-
 from excavator_bringup.stack import NODES, PER_SETPOINT
 from excavator_bringup.topics import import_message, stream_qos
 from excavator_description import load_machine
@@ -26,9 +24,9 @@ from excavator_ros_common.parameters import declare_read_only
 from excavator_ros_common.topics import NAMESPACE, STREAM_DEPTH
 from excavator_trajectory.core.schedule import due_range, time_from_start_ns
 from rclpy.node import Node
+from stack_probe import STAMP  # the stamp in a serialized message, as the probe reads it
 
 SEQUENCE = 'sequence<'
-STAMP = struct.Struct('<iI')  # header.stamp, right after the 4-byte CDR encapsulation
 
 
 class RelayRefused(ValueError):
