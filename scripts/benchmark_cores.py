@@ -2,8 +2,9 @@
 """Benchmark the cores per setpoint, apart from ROS; print each figure beside its baseline.
 
 1. ``DynamicsChain.step`` (soil, torques, cylinders in plain floats) on the 10 s quintic cycle
-   at 1 kHz, in the soil and above it, against the same setpoints through the vectorized cores
-   on one-sample arrays (goal: under 30 us); with ``reuse_result`` as dynamics_node runs it.
+   at 1 kHz, in the soil and above it, the setpoints lists of floats as dynamics_node passes
+   them, against the same setpoints through the vectorized cores on one-sample arrays (goal:
+   under 30 us); with ``reuse_result`` as dynamics_node runs it.
 2. The hydraulics core on one sample: ``evaluate_sample`` (a HydraulicState of one sample) and
    ``outputs.sample_figures`` (the message's figures in floats, hydraulics_node's one call)
    against ``evaluate`` on 1-D arrays (goal: under 15 us).
@@ -97,6 +98,8 @@ def main() -> int:
     cycle = rest_to_rest([-0.10, -0.55, -0.50], [0.30, -2.45, -2.10], 10.0, time_s)
     arrays = (cycle.position_rad, cycle.velocity_rad_s, cycle.acceleration_rad_s2)
     columns = [tuple(a[:, k] for a in arrays) for k in range(time_s.size)]
+    # As dynamics_node passes them: checked_setpoint's lists of floats.
+    float_columns = [tuple(a.tolist() for a in column) for column in columns]
     chain = DynamicsChain(machine)
     whole = chain.evaluate(*arrays)
     in_soil = np.flatnonzero(whole.soil.depth_m > 0.0)
@@ -108,8 +111,8 @@ def main() -> int:
     for label, samples in (('cutting', in_soil), ('above the ground', above)):
         start = int(samples[samples.size // 2])
         baseline_s = per_setpoint_s(baseline, columns, start)
-        row(label, per_setpoint_s(chain, columns, start), baseline_s)
-        row(f'{label}, reuse_result', per_setpoint_s(reused, columns, start), baseline_s)
+        row(label, per_setpoint_s(chain, float_columns, start), baseline_s)
+        row(f'{label}, reuse_result', per_setpoint_s(reused, float_columns, start), baseline_s)
 
     model = HydraulicModel.from_machine(machine)
     inputs = (whole.cylinders.force_n, whole.cylinders.velocity_m_s, whole.joint_torque_n_m,

@@ -129,7 +129,8 @@ class LinkageSample:
         linkage = machine.bucket_linkage
         self._four_bar = (pair(joint_origin_m(machine, four_bar_joint_index(machine))),
                           pair(linkage.bucket_pin_m), pair(linkage.rocker_pivot_m),
-                          float(linkage.rocker_length_m), float(linkage.coupler_length_m))
+                          float(linkage.rocker_length_m) ** 2,
+                          float(linkage.coupler_length_m) ** 2)
 
     def lengths(self, joint_angles_rad) -> tuple[list, list]:
         """Return the pin-to-pin length (m) and dL/dtheta (m/rad) of each cylinder, as lists."""
@@ -151,13 +152,13 @@ class LinkageSample:
 
     def _coupler_joint(self, angle):
         """:func:`bucket_coupler_joint` of one angle: J and dJ/dtheta as pairs."""
-        origin, pin, pivot, r_k, r_c = self._four_bar
+        origin, pin, pivot, rocker_squared, coupler_squared = self._four_bar
         offset = _rotated(angle, pin)
         pin_x, pin_y = origin[0] + offset[0], origin[1] + offset[1]
         span_x, span_y = pin_x - pivot[0], pin_y - pivot[1]
         distance = math.sqrt(span_x * span_x + span_y * span_y)
-        along = _ratio(distance * distance + r_k ** 2 - r_c ** 2, 2.0 * distance)
-        square = r_k ** 2 - along * along
+        along = _ratio(distance * distance + rocker_squared - coupler_squared, 2.0 * distance)
+        square = rocker_squared - along * along
         height = math.sqrt(square) if square >= 0.0 else math.nan
         unit_x, unit_y = _ratio(span_x, distance), _ratio(span_y, distance)
         joint_x = pivot[0] + unit_x * along + BUCKET_LINKAGE_BRANCH * -unit_y * height

@@ -118,10 +118,10 @@ class CylinderSample:
                 self._cylinders, areas, lengths, derivatives):
             singular = not abs(derivative) >= SINGULAR_DERIVATIVE_M_RAD
             speeds.append(derivative * joint_rates_rad_s[k])
-            forces.append(math.nan if singular else joint_torques_n_m[k] / loads[k] * area
-                          * math.copysign(1.0, derivative))
-            flags.append(low <= length <= high)
-            flags.append(singular)
+            # Times sign(dL/dtheta), +-1 where not singular: exactly a negation or nothing.
+            force = joint_torques_n_m[k] / loads[k] * area if not singular else math.nan
+            forces.append(-force if derivative < 0.0 else force)
+            flags += (low <= length <= high, singular)
         return lengths + speeds + forces, flags
 
 

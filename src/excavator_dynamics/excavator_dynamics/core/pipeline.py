@@ -7,6 +7,7 @@ node's numbers equal the offline ones stamp by stamp (the tests hold them to 1e-
 """
 
 from dataclasses import dataclass
+import struct
 
 from excavator_description.model import Machine
 from excavator_dynamics.core.cylinders import cylinder_states, CylinderSample, CylinderStates
@@ -60,7 +61,7 @@ class DynamicsChain:
         The same numbers as :meth:`evaluate` (the tests hold them to 1e-12), in tens of
         microseconds instead of hundreds: no array until the result is assembled.
         """
-        q, qd, qdd = ([float(v) for v in a] for a in (q_rad, qd_rad_s, qdd_rad_s2))
+        q, qd, qdd = [*map(float, q_rad)], [*map(float, qd_rad_s)], [*map(float, qdd_rad_s2)]
         soil, beyond_blade = self._cutter.sample(q, qd)
         torque = self._dynamics.torque_floats(q, qd, qdd, soil[SAMPLE_TIP_FORCE],
                                               soil[SAMPLE_PAYLOAD_MASS],
@@ -73,24 +74,26 @@ class DynamicsChain:
 
 
 class _ResultBuffers:
-    """One DynamicsResult whose arrays are refilled by each step (``reuse_result``)."""
+    """One DynamicsResult whose arrays are refilled by each step (``reuse_result``).
+
+    Its arrays are views of one float and one flag buffer, each written by one ``struct`` call
+    (cheaper than numpy's conversion of a list).
+    """
 
     def __init__(self, machine: Machine):
-        cylinders = len(machine.cylinders)
-        self._torque = np.zeros((len(machine.joints), 1))
-        self._soil = np.zeros(SAMPLE_ROWS)
-        self._beyond_blade = np.zeros(1, dtype=bool)
-        self._values = np.zeros(3 * cylinders)
-        self._flags = np.zeros(2 * cylinders, dtype=bool)
+        joints, cylinders = len(machine.joints), len(machine.cylinders)
+        numbers = np.zeros(joints + SAMPLE_ROWS + 3 * cylinders)
+        flags = np.zeros(1 + 2 * cylinders, dtype=bool)
+        self._numbers, self._flags = memoryview(numbers).cast('B'), memoryview(flags).cast('B')
+        self._number_packer = struct.Struct(f'={numbers.size}d')
+        self._flag_packer = struct.Struct(f'={flags.size}?')
         self.result = DynamicsResult(
-            self._torque, SoilForce.of_arrays(self._soil, self._beyond_blade),
-            CylinderSample.of_arrays(self._values, self._flags))
+            numbers[:joints, None],
+            SoilForce.of_arrays(numbers[joints:joints + SAMPLE_ROWS], flags[:1]),
+            CylinderSample.of_arrays(numbers[joints + SAMPLE_ROWS:], flags[1:]))
 
     def filled(self, torque, soil, beyond_blade, values, flags) -> DynamicsResult:
         """Return the result, its arrays holding this step's floats."""
-        self._torque[:, 0] = torque
-        self._soil[:] = soil
-        self._beyond_blade[0] = beyond_blade
-        self._values[:] = values
-        self._flags[:] = flags
+        self._number_packer.pack_into(self._numbers, 0, *torque, *soil, *values)
+        self._flag_packer.pack_into(self._flags, 0, beyond_blade, *flags)
         return self.result

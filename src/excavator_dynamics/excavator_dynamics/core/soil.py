@@ -144,7 +144,11 @@ class _Floats:
     the floats. A negative root is NaN, as in numpy, not an exception.
     """
 
-    sin, cos, arctan, minimum, maximum = math.sin, math.cos, np.arctan, min, max
+    sin, cos, minimum, maximum = math.sin, math.cos, min, max
+
+    @staticmethod
+    def arctan(value: float) -> float:
+        return float(np.arctan(value))
 
     @staticmethod
     def sqrt(value: float) -> float:
@@ -177,22 +181,23 @@ def wedge_force(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad,
     for each beta on the beta terms only.
     """
     depth, volume, rake = _as_arrays(xp, depth_m, volume_m3, rake_rad)
-    return _wedge_at(soil, _wedge_terms(soil, gravity_m_s2, depth, width_m, volume, rake, xp), xp)
+    terms = _wedge_terms(soil, gravity_m_s2, depth, width_m, volume, rake, xp)
+    return lambda failure_rad: _wedge_at(terms, _failure_terms(soil, failure_rad, xp))
 
 
-def _wedge_at(soil: Soil, terms, xp):
-    """Return P(beta) of :func:`_wedge_terms`' terms."""
-    phi = soil.friction_angle_rad
+def _failure_terms(soil: Soil, failure_rad, xp) -> tuple:
+    """Return the terms of the failure angle beta alone: cot beta and cot (beta + phi)."""
+    shear = failure_rad + soil.friction_angle_rad
+    return xp.cos(failure_rad) / xp.sin(failure_rad), xp.cos(shear) / xp.sin(shear)
+
+
+def _wedge_at(terms, failure_terms):
+    """Return P of :func:`_wedge_terms`' and :func:`_failure_terms`' terms."""
     cot_alpha, cos_tool, sin_tool, wedge_load, surcharge, cohesion, adhesion = terms
-
-    def force(failure_rad):
-        shear = failure_rad + phi
-        cot_beta = xp.cos(failure_rad) / xp.sin(failure_rad)
-        cot_shear = xp.cos(shear) / xp.sin(shear)
-        return ((wedge_load * (cot_alpha + cot_beta) + surcharge
-                 + cohesion * (1.0 + cot_beta * cot_shear)
-                 + adhesion * (1.0 - cot_alpha * cot_shear)) / (cos_tool + sin_tool * cot_shear))
-    return force
+    cot_beta, cot_shear = failure_terms
+    return ((wedge_load * (cot_alpha + cot_beta) + surcharge
+             + cohesion * (1.0 + cot_beta * cot_shear)
+             + adhesion * (1.0 - cot_alpha * cot_shear)) / (cos_tool + sin_tool * cot_shear))
 
 
 def earthmoving_force(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad,
@@ -240,8 +245,8 @@ def passive_forces(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_r
     low, high = failure_angle_bounds(soil, rake, xp)
     failure = xp.minimum(xp.maximum(least_failure_angle(soil, terms, xp), low), high)
     unloaded = terms[:4] + (0.0,) + terms[5:]
-    return (_wedge_at(soil, terms, xp)(failure), _wedge_at(soil, unloaded, xp)(failure),
-            failure)
+    at_failure = _failure_terms(soil, failure, xp)
+    return _wedge_at(terms, at_failure), _wedge_at(unloaded, at_failure), failure
 
 
 def passive_failure(soil: Soil, gravity_m_s2, depth_m, width_m, volume_m3, rake_rad):
@@ -393,6 +398,9 @@ class SoilCutter:
         self._centroid_m = tuple(float(v) for v in machine.links[-1].centroid_m)
         delta = machine.soil.soil_tool_friction_angle_rad
         self._friction = (math.cos(delta), math.sin(delta))
+        self._ground_m = machine.ground_surface_height_m
+        self._width_m = machine.bucket_width_m
+        self._capacity_m3 = machine.bucket_heaped_capacity_m3
         self.reset()
 
     def reset(self) -> None:
@@ -409,7 +417,7 @@ class SoilCutter:
         """Advance the cut to this setpoint (floats): the float fields and beyond_blade."""
         position, velocity, chord = tip_sample(self._links_m, self._foot_m, joint_angles_rad,
                                                joint_rates_rad_s)
-        depth = max(self.machine.ground_surface_height_m - position[1], 0.0)
+        depth = max(self._ground_m - position[1], 0.0)
         if self._previous is not None:
             self._advance(position, depth)
         self._previous = (position, depth)
@@ -420,14 +428,14 @@ class SoilCutter:
         (x, y), previous_depth = self._previous
         step_x, step_y = position[0] - x, position[1] - y
         path = math.sqrt(step_x * step_x + step_y * step_y)
-        swept = 0.5 * (depth + previous_depth) * path * self.machine.bucket_width_m
-        self.volume_m3 = min(self.volume_m3 + swept, self.machine.bucket_heaped_capacity_m3)
+        swept = 0.5 * (depth + previous_depth) * path * self._width_m
+        self.volume_m3 = min(self.volume_m3 + swept, self._capacity_m3)
         self.soil_path_m = self.soil_path_m + (path if depth > 0.0 else 0.0)
 
     def _sample(self, depth, velocity, chord):
         """:func:`tip_forces` of one sample in plain floats (see :meth:`SoilForce.of_sample`)."""
         machine, soil, volume = self.machine, self.machine.soil, self.volume_m3
-        width, (cos_delta, sin_delta) = machine.bucket_width_m, self._friction
+        width, (cos_delta, sin_delta) = self._width_m, self._friction
         speed_x, speed_y = velocity
         cutting = depth > 0.0 and math.sqrt(speed_x * speed_x + speed_y * speed_y) > \
             REST_SPEED_M_S
