@@ -71,11 +71,10 @@ def write_one_by_one(path: Path, machine, result) -> int:
     log_ns = result.setpoints.log_ns
     count = 0
     with BagWriter(path) as writer:
-        for topic, (type_name, data, size, indices) in outputs.items():
+        for topic, (type_name, rows, indices) in outputs.items():
             writer.add_topic(topic, type_name)
             for row, index in enumerate(indices.tolist()):
-                writer.write(topic, type_name, data[size * row:size * (row + 1)],
-                             int(log_ns[index]))
+                writer.write(topic, type_name, rows[row].tobytes(), int(log_ns[index]))
                 count += 1
     return count
 

@@ -15,6 +15,7 @@ from collections import defaultdict
 from io import BytesIO
 
 import numpy as np
+from numpy.lib.stride_tricks import as_strided
 from rosbags.rosbag2.storage_mcap import (
     decompress, deserialize_uint32, McapReader, McapWriter, PendingChunk, read_exact,
     write_record, write_string, write_uint16, write_uint32, write_uint64)
@@ -26,6 +27,8 @@ MESSAGE = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
 MESSAGE_FIELDS = MESSAGE.itemsize - 9  # all but the opcode and the length itself
 # A message index entry: log time and the record's offset in the uncompressed chunk.
 INDEX_ENTRY = np.dtype([('log_time', '<u8'), ('offset', '<u8')])
+MAX_STRIDED_RUNS = 64  # records of a batch in more evenly spaced runs are copied by index
+EMPTY = np.zeros(0, dtype=np.uint8)
 
 
 def supports(writer) -> bool:
@@ -38,56 +41,68 @@ def interleaved(batches) -> tuple:
     """Return the message records of ``batches`` in write order, and their channels, times, sizes.
 
     Each batch is ``(channel id, rows (N, size) uint8, log_ns (N,), order (N,))``; messages go
-    sorted by order, then by batch (one message per order value and batch). The batches with a
-    message at every order value fill a table of a row per order value, read row by row; the
-    others' records are inserted where they belong.
+    sorted by order, then by batch (one message per order value and batch). Every message's
+    place in the stream follows from a table of (order value, batch) cells, and its header and
+    bytes are copied there once (``_place``).
     """
-    keys = np.unique(np.concatenate([np.asarray(b[3]) for b in batches]))
-    dense = [len(b[1]) == keys.size for b in batches]
+    keys = _sorted_unique(np.concatenate([np.asarray(b[3]) for b in batches]))
+    # each message's row of order values; all of them for a batch of every one, in order
+    cells = [slice(None) if np.array_equal(b[3], keys) else np.searchsorted(keys, b[3])
+             for b in batches]
+    present = np.zeros((keys.size, len(batches)), dtype=bool)
+    log_ns = np.zeros(present.shape, dtype=np.uint64)
+    for column, ((_, _, times, _), at) in enumerate(zip(batches, cells)):
+        present[at, column], log_ns[at, column] = True, times
     widths = np.array([MESSAGE.itemsize + b[1].shape[1] for b in batches])
-    offsets = np.concatenate([[0], np.cumsum(np.where(dense, widths, 0))])  # dense, before
-    table = np.empty((keys.size, offsets[-1]), dtype=np.uint8)
-    channels = np.empty((keys.size, sum(dense)), dtype=np.uint16)
-    log_ns = np.empty(channels.shape, dtype=np.uint64)
-    inserted = []  # (row, batch, records, channel, log times)
-    for column, (channel, rows, times, order) in enumerate(batches):
-        at = slice(None) if np.array_equal(order, keys) else np.searchsorted(keys, order)
-        records = _records(channel, rows, times)
-        if dense[column]:
-            table[at, offsets[column]:offsets[column + 1]] = records
-            channels[at, sum(dense[:column])], log_ns[at, sum(dense[:column])] = channel, times
-        else:
-            inserted += [(row, column, record, channel, time)
-                         for row, record, time in zip(np.atleast_1d(np.arange(keys.size)[at]),
-                                                      records, np.asarray(times))]
-    sizes = np.broadcast_to(widths[dense], channels.shape).reshape(-1)
-    if not inserted:
-        return table.reshape(-1), channels.reshape(-1), log_ns.reshape(-1), sizes
-    inserted.sort(key=lambda item: item[:2])
-    rows, columns, records, extra_channels, extra_times = zip(*inserted)
-    rows, columns = np.array(rows), np.array(columns)
-    before = np.cumsum(dense)[columns] - np.array(dense)[columns]  # dense batches before
-    at_byte = rows * offsets[-1] + offsets[columns]
-    at_message = rows * channels.shape[1] + before
-    pieces = np.split(table.reshape(-1), at_byte)
-    stream = [None] * (2 * len(pieces) - 1)
-    stream[0::2], stream[1::2] = pieces, records
-    return (np.concatenate(stream), np.insert(channels.reshape(-1), at_message, extra_channels),
-            np.insert(log_ns.reshape(-1), at_message, extra_times),
-            np.insert(sizes, at_message, widths[columns]))
+    sizes = np.where(present, widths, 0).reshape(-1)
+    starts = (np.cumsum(sizes) - sizes).reshape(present.shape)
+    stream = np.empty(int(sizes.sum()), dtype=np.uint8)
+    for column, ((channel, rows, times, _), at) in enumerate(zip(batches, cells)):
+        _place(stream, starts[at, column], _headers(channel, rows.shape[1], times))
+        _place(stream, starts[at, column] + MESSAGE.itemsize, rows)
+    written = present.reshape(-1)
+    channels = np.broadcast_to(np.array([b[0] for b in batches], dtype=np.uint16), present.shape)
+    return stream, channels.reshape(-1)[written], log_ns.reshape(-1)[written], sizes[written]
 
 
-def _records(channel: int, rows: np.ndarray, log_ns) -> np.ndarray:
-    """Return the message records (N, header + size) of one channel's serialized rows."""
-    headers = np.zeros(len(rows), dtype=MESSAGE)
+def _sorted_unique(values: np.ndarray) -> np.ndarray:
+    """Return ``values``' distinct values sorted (as np.unique, which hashes them slower)."""
+    values = np.sort(values, kind='stable')  # runs in order already: merged, not sorted afresh
+    return values[np.append(True, values[1:] != values[:-1])]
+
+
+def _headers(channel: int, size: int, log_ns) -> np.ndarray:
+    """Return the record headers (N, MESSAGE.itemsize) of one channel's messages of ``size``."""
+    headers = np.zeros(len(log_ns), dtype=MESSAGE)
     headers['opcode'] = 0x05
-    headers['length'] = rows.shape[1] + MESSAGE_FIELDS
+    headers['length'] = size + MESSAGE_FIELDS
     headers['channel'] = channel
     headers['log_time'] = headers['publish_time'] = log_ns
-    records = np.empty((len(rows), MESSAGE.itemsize + rows.shape[1]), dtype=np.uint8)
-    records[:, :MESSAGE.itemsize] = headers.view(np.uint8).reshape(len(rows), -1)
-    records[:, MESSAGE.itemsize:] = rows
-    return records
+    return headers.view(np.uint8).reshape(-1, MESSAGE.itemsize)
+
+
+def _place(stream: np.ndarray, starts: np.ndarray, block: np.ndarray) -> None:
+    """Copy each row of ``block`` (N, width) into ``stream`` at its byte offset in ``starts``.
+
+    Rows spaced evenly (a batch of every order value) go through one strided view per run of
+    equal spacing; rows scattered into many runs through an index of each byte instead, which
+    beats a copy per run.
+    """
+    count, width = block.shape
+    if not count:
+        return
+    steps = np.diff(starts)
+    firsts = np.concatenate([[0], np.flatnonzero(steps[1:] != steps[:-1]) + 2])
+    if firsts.size > MAX_STRIDED_RUNS:
+        stream[starts[:, None] + np.arange(width)] = block
+        return
+    for first, end in zip(firsts.tolist(), np.append(firsts[1:], count).tolist()):
+        start, step, rows = int(starts[first]), width, block[first:end]
+        if end - first > 1:
+            step = int(steps[first])
+        if step < 0:  # orders given in reverse
+            start, step, rows = int(starts[end - 1]), -step, rows[::-1]
+        as_strided(stream[start:], (end - first, width), (step, 1))[:] = rows
 
 
 def write_records(writer, records: np.ndarray, channels, log_ns, sizes) -> None:
@@ -102,16 +117,17 @@ def write_records(writer, records: np.ndarray, channels, log_ns, sizes) -> None:
     first = 0
     while first < sizes.size:
         before = int(ends[first - 1]) if first else 0
-        ends_in_chunk = ends[first:] - before + storage.chunk.bio.tell()
-        count = min(int(np.searchsorted(ends_in_chunk, CHUNK_BYTES, side='right')) + 1,
-                    sizes.size - first)
+        in_chunk = storage.chunk.bio.tell() - before  # a stream offset's offset in the chunk
+        count = min(int(np.searchsorted(ends, CHUNK_BYTES - in_chunk, side='right')) + 1,
+                    sizes.size) - first
         span = slice(first, first + count)
-        _add(storage, records[before:int(ends[first + count - 1])], channels[span],
-             log_ns[span], ends_in_chunk[:count] - sizes[span])
+        _add(storage, records[before:int(ends[span.stop - 1])], channels[span], log_ns[span],
+             ends[span] - sizes[span] + in_chunk)
         first += count
-    for channel, count in zip(*np.unique(channels, return_counts=True)):
-        writer.counts[int(channel)] += int(count)
-        storage.channel_stats[int(channel)] += int(count)
+    counts = np.bincount(channels)
+    for channel in np.flatnonzero(counts).tolist():
+        writer.counts[channel] += int(counts[channel])
+        storage.channel_stats[channel] += int(counts[channel])
     low, high = int(log_ns.min()), int(log_ns.max())
     writer.min_timestamp, writer.max_timestamp = (min(writer.min_timestamp, low),
                                                   max(writer.max_timestamp, high))
@@ -120,25 +136,27 @@ def write_records(writer, records: np.ndarray, channels, log_ns, sizes) -> None:
 
 
 def _add(storage, records: np.ndarray, channels, log_ns, offsets) -> None:
-    """Add records (offsets within the chunk) to the pending chunk; close it once past size."""
+    """Add records (offsets within the chunk) to the pending chunk; close it once past size.
+
+    A chunk that closes goes to the file with these records straight from their buffer.
+    """
     chunk = storage.chunk
     chunk.message_start_time = min(chunk.message_start_time, int(log_ns.min()))
     chunk.message_end_time = max(chunk.message_end_time, int(log_ns.max()))
-    chunk.bio.write(records.data)
     unique, first_seen = np.unique(channels, return_index=True)
     entries = {}
     for channel in unique[np.argsort(first_seen)]:  # rosbags indexes them in this order
         mine = channels == channel
-        entries[int(channel)] = np.stack([log_ns[mine], offsets[mine].astype(np.uint64)], 1)
-    if chunk.bio.tell() <= CHUNK_BYTES:  # stays pending: entries as rosbags keeps them
-        for channel, pairs in entries.items():
-            chunk.msgs[channel] += list(map(tuple, pairs.tolist()))
+        entries[int(channel)] = (log_ns[mine], offsets[mine].astype(np.uint64))
+    if chunk.bio.tell() + records.size <= CHUNK_BYTES:  # stays pending, kept as rosbags keeps it
+        chunk.bio.write(records.data)
+        for channel, (times, starts) in entries.items():
+            chunk.msgs[channel] += zip(times.tolist(), starts.tolist())
         return
-    for channel, pairs in entries.items():
-        kept = chunk.msgs.get(channel)
-        chunk.msgs[channel] = np.concatenate([np.array(kept, dtype=np.uint64).reshape(-1, 2),
-                                              pairs]) if kept else pairs
-    _close_chunk(storage)
+    for channel, (times, starts) in entries.items():
+        kept = np.array(chunk.msgs.get(channel, []), dtype=np.uint64).reshape(-1, 2)
+        chunk.msgs[channel] = np.concatenate([kept, np.stack([times, starts], 1)])
+    _close_chunk(storage, records)
 
 
 def close_pending(writer) -> None:
@@ -147,13 +165,14 @@ def close_pending(writer) -> None:
         _close_chunk(writer.storage)
 
 
-def _close_chunk(storage) -> None:
+def _close_chunk(storage, tail: np.ndarray = EMPTY) -> None:
     """Close the pending chunk exactly as ``McapWriter.close_chunk`` (no compression, no CRC).
 
-    The chunk's records go to the file from their buffer, each message index in one write.
+    The chunk holds its buffer's records and then ``tail``'s, which go to the file from where
+    they are; each message index in one write.
     """
     chunk, bio = storage.chunk, storage.bio
-    size = chunk.bio.tell()
+    size = chunk.bio.tell() + tail.size
     header = BytesIO()
     write_uint64(header, chunk.message_start_time)
     write_uint64(header, chunk.message_end_time)
@@ -167,6 +186,7 @@ def _close_chunk(storage) -> None:
     bio.write(header.getbuffer())
     with chunk.bio.getbuffer() as data:
         bio.write(data)
+    bio.write(tail.data)
     chunk_end = bio.tell()
     offsets = []
     for channel, pairs in chunk.msgs.items():

@@ -52,12 +52,12 @@ def hydraulic_state_layout(machine: Machine, figures: dict):
         joint_names=list(machine.joint_names), **sizes))
 
 
-def _hydraulic_ratings(machine: Machine) -> tuple[bytes, int]:
+def _hydraulic_ratings(machine: Machine) -> np.ndarray:
     """Return the one HydraulicRatings message hydraulics_node publishes for ``machine``."""
     message = example(HYDRAULIC_RATINGS, cylinder_names=list(machine.cylinder_names),
                       **ratings(HydraulicModel.from_machine(machine)))
-    data = bytes(TYPESTORE.serialize_cdr(message, HYDRAULIC_RATINGS))
-    return data, len(data)
+    return np.frombuffer(bytes(TYPESTORE.serialize_cdr(message, HYDRAULIC_RATINGS)),
+                         dtype=np.uint8).reshape(1, -1)
 
 
 def _own_type_outputs(machine: Machine, result: Replay) -> dict:
@@ -66,23 +66,22 @@ def _own_type_outputs(machine: Machine, result: Replay) -> dict:
     # Published once, before any setpoint: logged with the first.
     first = np.arange(setpoints.log_ns.size) == 0
     return {
-        SOIL_STATE_TOPIC: (SOIL_STATE, result.answered, *_rows(
+        SOIL_STATE_TOPIC: (SOIL_STATE, result.answered, _rows(
             stamped_layout(SOIL_STATE, payload_frame(machine)), setpoints, result.answered,
             **{path: values[result.answered] for path, values in
                soil_state_values(result.dynamics.soil).items()})),
-        HYDRAULIC_RATINGS_TOPIC: (HYDRAULIC_RATINGS, first, *_hydraulic_ratings(machine)),
-        HYDRAULIC_STATE_TOPIC: (HYDRAULIC_STATE, answered, *_rows(
+        HYDRAULIC_RATINGS_TOPIC: (HYDRAULIC_RATINGS, first, _hydraulic_ratings(machine)),
+        HYDRAULIC_STATE_TOPIC: (HYDRAULIC_STATE, answered, _rows(
             hydraulic_state_layout(machine, result.hydraulics), setpoints, answered,
             **{name: values.T for name, values in result.hydraulics.items()})),
     }
 
 
-def _rows(shape, setpoints, where, **values) -> tuple[bytes, int]:
-    """Serialize the messages at ``where`` (a mask); return (concatenated bytes, size)."""
+def _rows(shape, setpoints, where, **values) -> np.ndarray:
+    """Serialize the messages at ``where`` (a mask); return their bytes, (count, size) uint8."""
     sec, nanosec = setpoints.sec[where], setpoints.nanosec[where]
-    rows = shape.encode(sec.size, **{'header.stamp.sec': sec, 'header.stamp.nanosec': nanosec},
+    return shape.encode(sec.size, **{'header.stamp.sec': sec, 'header.stamp.nanosec': nanosec},
                         **values)
-    return rows.tobytes(), rows.shape[1]
 
 
 def _joint_states(names, setpoints, where, position, velocity, effort):
@@ -91,22 +90,22 @@ def _joint_states(names, setpoints, where, position, velocity, effort):
 
 
 def serialized_outputs(machine: Machine, result: Replay, namespace=DEFAULT_NAMESPACE) -> dict:
-    """Return {topic in ``namespace``: (type, CDR bytes of its messages, size, setpoint rows)}."""
+    """Return {topic in ``namespace``: (type, messages (N, size) uint8, their setpoint rows)}."""
     setpoints, dynamics = result.setpoints, result.dynamics
     answered, published = result.answered, result.cylinders_published
     cylinders = dynamics.cylinders
     force_x, force_y, force_z = plane_to_base(dynamics.soil.tip_force_n[:, answered])
-    torques = (JOINT_STATE, answered, *_joint_states(
+    torques = (JOINT_STATE, answered, _joint_states(
         list(machine.joint_names), setpoints, answered, setpoints.position_rad,
         setpoints.velocity_rad_s, dynamics.joint_torque_n_m))
     outputs = {
         TORQUE_TOPIC: torques,
         JOINT_STATES_TOPIC: torques,
-        SOIL_TOPIC: (WRENCH, answered, *_rows(
+        SOIL_TOPIC: (WRENCH, answered, _rows(
             stamped_layout(WRENCH, BASE_FRAME), setpoints, answered,
             **{'wrench.force.x': force_x, 'wrench.force.y': force_y,
                'wrench.force.z': force_z})),
-        CYLINDER_TOPIC: (JOINT_STATE, published, *_joint_states(
+        CYLINDER_TOPIC: (JOINT_STATE, published, _joint_states(
             list(machine.cylinder_names), setpoints, published, cylinders.length_m,
             cylinders.velocity_m_s, cylinders.force_n)),
     }
@@ -115,8 +114,8 @@ def serialized_outputs(machine: Machine, result: Replay, namespace=DEFAULT_NAMES
     except UnknownTypeError as error:  # excavator_msgs is not installed here
         logging.getLogger('offline_replay').warning(
             f'offline_replay: not writing the excavator_msgs outputs: {error}')
-    return {qualified(topic, namespace): (type_name, data, size, np.flatnonzero(where))
-            for topic, (type_name, where, data, size) in outputs.items()}
+    return {qualified(topic, namespace): (type_name, rows, np.flatnonzero(where))
+            for topic, (type_name, where, rows) in outputs.items()}
 
 
 def write_replay_bag(path, machine: Machine, result: Replay,
@@ -134,10 +133,8 @@ def write_replay_bag(path, machine: Machine, result: Replay,
         for topic, type_name in topics.items():
             writer.add_topic(topic, type_name, setpoints.offered_qos)
         _write_setpoints(writer, qualified(SETPOINT_TOPIC, namespace), setpoints.raw)
-        writer.write_batches([
-            (topic, type_name, np.frombuffer(data, np.uint8).reshape(indices.size, size),
-             setpoints.log_ns[indices], indices)
-            for topic, (type_name, data, size, indices) in outputs.items()])
+        writer.write_batches([(topic, type_name, rows, setpoints.log_ns[indices], indices)
+                              for topic, (type_name, rows, indices) in outputs.items()])
         return dict(writer.counts)
 
 
