@@ -26,6 +26,7 @@ BAG_VERSION = 9
 # Held back while a file is closed and listed, so that an interrupted split never costs one.
 HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 SAFE_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)  # libyaml's, where built with it
+SAFE_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)  # as safe_dump writes, 6x faster
 
 
 class BagError(Exception):
@@ -236,8 +237,9 @@ class BagWriter:
                 metadata = _merged_metadata(copy.deepcopy(self._metadata), info)
                 data_file.replace(target)
                 staging = self.path / 'metadata.yaml.tmp'
-                staging.write_text(yaml.safe_dump({'rosbag2_bagfile_information': metadata},
-                                                  default_flow_style=False), 'utf8')
+                staging.write_text(yaml.dump({'rosbag2_bagfile_information': metadata},
+                                             Dumper=SAFE_DUMPER, default_flow_style=False),
+                                   'utf8')
                 staging.replace(self.path / 'metadata.yaml')
             except OSError as error:
                 for unlisted in (target, self.path / 'metadata.yaml.tmp'):
@@ -311,7 +313,7 @@ def _check_files_inside(path: Path) -> None:
     if not metadata.is_file():
         return
     try:
-        info = yaml.safe_load(metadata.read_text(encoding='utf-8'))
+        info = yaml.load(metadata.read_text(encoding='utf-8'), Loader=SAFE_LOADER)
         names = [str(name) for name in info['rosbag2_bagfile_information']['relative_file_paths']]
     except (OSError, UnicodeDecodeError, yaml.YAMLError, KeyError, TypeError) as error:
         raise BagError(f'{metadata} is not rosbag2 metadata: {_one_line(error)}') from None

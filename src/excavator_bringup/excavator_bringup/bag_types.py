@@ -15,6 +15,9 @@ from rosbags.typesys import get_types_from_msg, get_typestore, Stores, TypesysEr
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 _searched_packages: set[str] = set()
+# Each type's definition and hash, once known: the store only grows, so they never change, and
+# generating them walks every type used (0.1-0.3 ms a call).
+_definitions: dict[str, tuple[str, str]] = {}
 
 
 class UnknownTypeError(LookupError):
@@ -23,10 +26,13 @@ class UnknownTypeError(LookupError):
 
 def definition(type_name: str) -> tuple[str, str]:
     """Return the ros2msg definition and the RIHS01 hash of ``type_name`` (pkg/msg/Type)."""
+    if type_name in _definitions:
+        return _definitions[type_name]
     try:
         _register_installed(type_name)
         msgdef, _ = TYPESTORE.generate_msgdef(type_name, ros_version=2)
-        return msgdef, TYPESTORE.hash_rihs01(type_name)
+        _definitions[type_name] = msgdef, TYPESTORE.hash_rihs01(type_name)
+        return _definitions[type_name]
     except (KeyError, TypesysError, OSError, ValueError) as error:  # ValueError: not UTF-8
         raise UnknownTypeError(
             f'message type {type_name!r} is in neither the Jazzy type store nor an installed '
