@@ -46,9 +46,7 @@ def interleaved(batches) -> tuple:
     bytes are copied there once (``_place``).
     """
     keys = _sorted_unique(np.concatenate([np.asarray(b[3]) for b in batches]))
-    # each message's row of order values; all of them for a batch of every one, in order
-    cells = [slice(None) if np.array_equal(b[3], keys) else np.searchsorted(keys, b[3])
-             for b in batches]
+    cells = [_rows_of(keys, np.asarray(b[3])) for b in batches]
     present = np.zeros((keys.size, len(batches)), dtype=bool)
     log_ns = np.zeros(present.shape, dtype=np.uint64)
     for column, ((_, _, times, _), at) in enumerate(zip(batches, cells)):
@@ -63,6 +61,14 @@ def interleaved(batches) -> tuple:
     written = present.reshape(-1)
     channels = np.broadcast_to(np.array([b[0] for b in batches], dtype=np.uint16), present.shape)
     return stream, channels.reshape(-1)[written], log_ns.reshape(-1)[written], sizes[written]
+
+
+def _rows_of(keys: np.ndarray, order: np.ndarray):
+    """Return the rows of ``keys`` that hold ``order``: a slice where they are a run in order."""
+    start = int(np.searchsorted(keys, order[0])) if order.size else 0
+    if np.array_equal(keys[start:start + order.size], order):
+        return slice(start, start + order.size)
+    return np.searchsorted(keys, order)
 
 
 def _sorted_unique(values: np.ndarray) -> np.ndarray:

@@ -123,28 +123,32 @@ def write_replay_bag(path, machine: Machine, result: Replay,
     """Write the setpoints and every output message to a new MCAP bag; return per-topic counts.
 
     The setpoints come first, as recorded, then each setpoint's outputs in the order the nodes
-    publish them.
+    publish them: all in one ``write_batches`` call (the outputs' order values follow the
+    setpoints'), unless the setpoints differ in size.
     """
     setpoints = result.setpoints
     outputs = serialized_outputs(machine, result, namespace)
+    setpoint_topic = qualified(SETPOINT_TOPIC, namespace)
     with BagWriter(path) as writer:
-        topics = {qualified(SETPOINT_TOPIC, namespace): SETPOINT_TYPE} | {
+        topics = {setpoint_topic: SETPOINT_TYPE} | {
             topic: type_name for topic, (type_name, *_) in outputs.items()}
         for topic, type_name in topics.items():
             writer.add_topic(topic, type_name, setpoints.offered_qos)
-        _write_setpoints(writer, qualified(SETPOINT_TOPIC, namespace), setpoints.raw)
-        writer.write_batches([(topic, type_name, rows, setpoints.log_ns[indices], indices)
-                              for topic, (type_name, rows, indices) in outputs.items()])
+        batches = [(topic, type_name, rows, setpoints.log_ns[indices],
+                    indices + len(setpoints.raw))
+                   for topic, (type_name, rows, indices) in outputs.items()]
+        recorded = _setpoint_batch(setpoint_topic, setpoints.raw)
+        if recorded is None:
+            for stamp_ns, data in setpoints.raw:
+                writer.write(setpoint_topic, SETPOINT_TYPE, data, stamp_ns)
+        writer.write_batches(batches if recorded is None else [recorded] + batches)
         return dict(writer.counts)
 
 
-def _write_setpoints(writer: BagWriter, topic: str, raw) -> None:
-    """Write the setpoints as recorded: in one batch when all have one size, else one by one."""
-    sizes = {len(data) for _, data in raw}
-    if len(sizes) != 1:
-        for stamp_ns, data in raw:
-            writer.write(topic, SETPOINT_TYPE, data, stamp_ns)
-        return
+def _setpoint_batch(topic: str, raw):
+    """Return the setpoints as recorded as one batch, or None if they differ in size."""
     log_ns, datas = zip(*raw)
+    if len(set(map(len, datas))) != 1:
+        return None
     rows = np.frombuffer(b''.join(datas), np.uint8).reshape(len(datas), -1)
-    writer.write_batches([(topic, SETPOINT_TYPE, rows, log_ns, np.arange(len(datas)))])
+    return topic, SETPOINT_TYPE, rows, log_ns, np.arange(len(datas))
