@@ -7,6 +7,7 @@ node refuses them.
 """
 
 from dataclasses import dataclass
+from itertools import compress
 
 from excavator_bringup.bag_io import BagError, BagReader
 from excavator_bringup.cdr import layout, TYPESTORE
@@ -61,9 +62,8 @@ def _fast_rows(datas, names):
         return none
     shape = layout(SETPOINT_TYPE, first)
     size = shape.template.size
-    mask = np.array([len(data) == size for data in datas])
-    rows = np.frombuffer(b''.join(d for d, same in zip(datas, mask) if same),
-                         dtype=np.uint8).reshape(-1, size)
+    mask = np.fromiter(map(len, datas), dtype=np.int64, count=len(datas)) == size
+    rows = np.frombuffer(b''.join(compress(datas, mask)), dtype=np.uint8).reshape(-1, size)
     matching = shape.matches(rows)
     mask[np.flatnonzero(mask)[~matching]] = False
     decoded = shape.decode(rows[matching])
@@ -103,10 +103,11 @@ def decode_setpoints(datas, log_ns, limits: SetpointLimits, offered_qos=()) -> S
         for key, array in joints.items():
             array[:, index] = checked[key]
     taken = formed & accepted(*joints.values(), sec, nanosec, limits)
-    return Setpoints(np.asarray(log_ns, dtype=np.int64)[taken], sec[taken], nanosec[taken],
+    log_ns = np.asarray(log_ns, dtype=np.int64)
+    return Setpoints(log_ns[taken], sec[taken], nanosec[taken],
                      tfs_ns[taken], *(joints[key][:, taken] for key in JOINT_ARRAYS),
                      int(count - taken.sum()), tuple(offered_qos),
-                     tuple(zip(np.asarray(log_ns).tolist(), datas)))
+                     tuple(zip(log_ns.tolist(), datas)))
 
 
 def read_bag_setpoints(bag_path, limits: SetpointLimits,
