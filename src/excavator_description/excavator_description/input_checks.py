@@ -5,6 +5,7 @@ finite or an array has the wrong length: a node must not publish a number made f
 """
 
 import math
+from numbers import Real
 
 import numpy as np
 
@@ -71,7 +72,7 @@ def ordered_floats(received_names, expected_names, arrays: dict, optional=()) ->
     result = {}
     for key, values in arrays.items():
         try:
-            values = [float(v) for v in values]
+            values = list(map(float, values))
         except (TypeError, ValueError):
             raise InputRejected(f'{key}: expected {count} numbers') from None
         if not values and key in optional:
@@ -94,9 +95,10 @@ def ordered_arrays(received_names, expected_names, arrays: dict, optional=()) ->
 
 def check_within(key: str, values, lower, upper, names) -> None:
     """Refuse values not within [lower, upper] (scalars or per joint; NaN is not within)."""
-    values = [float(v) for v in values]
-    lower, upper = (_per_value(b, len(values)) for b in (lower, upper))
-    for name, value, low, high in zip(names, values, lower, upper):
+    values = list(map(float, values))
+    count = len(values)
+    for name, value, low, high in zip(names, values, _per_value(lower, count),
+                                      _per_value(upper, count)):
         if not low <= value <= high:
             raise InputRejected(f'{key}: {name} {value!r} is outside [{low!r}, {high!r}], '
                                 "out of the machine's reach")
@@ -104,9 +106,11 @@ def check_within(key: str, values, lower, upper, names) -> None:
 
 def _per_value(bound, count: int) -> list:
     """Return a bound (a scalar, or one per value) as ``count`` floats."""
+    if isinstance(bound, Real):  # the same bound for every value
+        return [float(bound)] * count
     try:
-        bound = [float(b) for b in bound]
-    except TypeError:  # a scalar: the same bound for every value
+        bound = list(map(float, bound))
+    except TypeError:  # another scalar (a 0-d array)
         return [float(bound)] * count
     if len(bound) != count:
         raise ValueError(f'{len(bound)} bounds for {count} values')

@@ -15,7 +15,7 @@ from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_dynamics.core.setpoints import (
     checked_setpoint, DEFAULT_MAX_JOINT_ACCELERATION_RAD_S2, DEFAULT_MAX_JOINT_SPEED_RAD_S,
     NS_PER_S, SetpointLimits, SetpointStream)
-from excavator_dynamics.core.soil import SOIL_STATE_FIELDS
+from excavator_dynamics.core.soil import SOIL_STATE_PATHS, soil_state_sample
 from excavator_msgs.msg import SoilState
 from excavator_ros_common import layouts
 from excavator_ros_common.cdr import CdrReader, CdrTemplate
@@ -80,6 +80,11 @@ class DynamicsNode(Node):
         self._cylinders = CdrTemplate(layouts.joint_state(machine.cylinder_names))
         self._wrench = CdrTemplate(WrenchStamped(header=Header(frame_id=BASE_FRAME)))
         self._soil_state = CdrTemplate(SoilState(header=Header(frame_id=payload_frame(machine))))
+        self._writers = {name: template.packer('header.stamp', *paths) for name, template, paths
+                         in (('torques', self._torques, layouts.JOINT_STATE_NUMBERS),
+                             ('cylinders', self._cylinders, layouts.JOINT_STATE_NUMBERS),
+                             ('wrench', self._wrench, ('wrench.force',)),
+                             ('soil_state', self._soil_state, SOIL_STATE_PATHS))}
         self._description_pub.publish(String(data=machine_urdf(
             machine, max_joint_speed_rad_s=self._bounds['max_joint_speed_rad_s'])))
 
@@ -101,19 +106,16 @@ class DynamicsNode(Node):
                                 throttle_duration_sec=LOG_THROTTLE_S)
 
     def _publish(self, stamp, setpoint, result) -> None:
-        stamp = (stamp.sec, stamp.nanosec)
-        torques = self._torques
-        torques.pack('header.stamp', *stamp)
-        torques.pack('position', *setpoint['positions'])
-        torques.pack('velocity', *setpoint['velocities'])
-        torques.pack('effort', *result.joint_torque_n_m[:, 0].tolist())
-        data = torques.data()
+        stamp, write = (stamp.sec, stamp.nanosec), self._writers
+        write['torques'](stamp, setpoint['positions'], setpoint['velocities'],
+                         result.joint_torque_n_m[:, 0].tolist())
+        data = self._torques.data()
         self._torque_pub.publish(data)
         self._joint_states_pub.publish(data)
-        self._wrench.pack('header.stamp', *stamp)
-        self._wrench.pack('wrench.force', *plane_to_base_floats(*result.soil.tip_force_n[:, 0]))
+        write['wrench'](stamp, plane_to_base_floats(*result.soil.tip_force_n[:, 0].tolist()))
         self._soil_pub.publish(self._wrench.data())
-        self._soil_state_pub.publish(self._soil_state_data(stamp, result.soil))
+        write['soil_state'](stamp, *soil_state_sample(result.soil))
+        self._soil_state_pub.publish(self._soil_state.data())
         cylinders = result.cylinders
         problems = sample_problems(self._machine, cylinders)
         self._window.answered(problems)
@@ -122,21 +124,10 @@ class DynamicsNode(Node):
                                     throttle_duration_sec=LOG_THROTTLE_S)
         if not sample_publishable(cylinders):
             return
-        message = self._cylinders
-        message.pack('header.stamp', *stamp)
-        message.pack('position', *cylinders.length_m[:, 0].tolist())
-        message.pack('velocity', *cylinders.velocity_m_s[:, 0].tolist())
-        message.pack('effort', *cylinders.force_n[:, 0].tolist())
-        self._cylinder_pub.publish(message.data())
-
-    def _soil_state_data(self, stamp, soil) -> bytes:
-        state = self._soil_state
-        state.pack('header.stamp', *stamp)
-        for field, name in SOIL_STATE_FIELDS.items():
-            state.pack(field, float(getattr(soil, name)[0]))
-        state.pack('payload_centroid', *plane_to_base_floats(
-            *soil.payload_centroid_m[:, 0].tolist()))
-        return state.data()
+        write['cylinders'](stamp, cylinders.length_m[:, 0].tolist(),
+                           cylinders.velocity_m_s[:, 0].tolist(),
+                           cylinders.force_n[:, 0].tolist())
+        self._cylinder_pub.publish(self._cylinders.data())
 
     def _publish_diagnostics(self) -> None:
         diagnostics = DiagnosticArray(status=[

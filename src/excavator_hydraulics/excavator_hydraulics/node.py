@@ -120,8 +120,8 @@ class HydraulicsNode(Node):
         if self._state is None:
             self._state = CdrTemplate(HydraulicState(
                 cylinder_names=self._cylinder_names, joint_names=self._joint_names, **figures))
-        self._state.pack('header.stamp', stamp.sec, stamp.nanosec)
-        self._state.fill(figures)
+            self._write_state = self._state.packer('header.stamp', *figures)
+        self._write_state((stamp.sec, stamp.nanosec), *figures.values())
         self._state_pub.publish(self._state.data())
         self._window.append(sample)
         self._counts['answered'] += 1

@@ -177,6 +177,8 @@ class CdrTemplate:
         self._buffer = bytearray()
         self._slots = {}
         self._layout = []  # (kind, struct format, items it unpacks to): const, pad or num
+        self._offsets = []  # where each region of the layout starts
+        self._scalars = set()  # the paths of single number fields
         self._constants = []  # the strings and string lists a built message shares
         self._emit('const', ENCAPSULATION)
         self._emit('pad', HEADER_SIZE - len(ENCAPSULATION))  # options: any value
@@ -189,13 +191,39 @@ class CdrTemplate:
         packer, offset = self._slots[path]
         packer.pack_into(self._buffer, offset, *values)
 
-    def fill(self, values: dict) -> None:
-        """``pack`` each path's value: a number, or a list or tuple of them."""
-        for path, value in values.items():
-            if isinstance(value, (list, tuple)):
-                self.pack(path, *value)
-            else:
-                self.pack(path, value)
+    def packer(self, *paths: str):
+        """Return ``write(*values)``: one value per path, all written in one ``struct`` call.
+
+        ``paths`` come in the message's order and together hold every number from the first
+        to the last (the strings and lengths between are written again as they are). Each
+        value is a number for a number field, else a sequence of numbers (a sequence field,
+        a nested message). For a message refilled whole per publish: one call, not one per field.
+        """
+        spans = [(offset, offset + packer.size)
+                 for packer, offset in (self._slots[path] for path in paths)]
+        if any(a[1] > b[0] for a, b in zip(spans, spans[1:])):
+            raise ValueError(f'{", ".join(paths)}: not in the message order, or overlapping')
+        fmt, items, namespace = '<', [], {'buffer': self._buffer}
+        for (kind, region, _), offset in zip(self._layout, self._offsets):
+            if not spans[0][0] <= offset < spans[-1][1]:
+                continue
+            fmt += region
+            if kind == 'const':
+                name = f'c{len(namespace)}'
+                namespace[name] = bytes(self._buffer[offset:offset + struct.calcsize(region)])
+                items.append(name)
+            elif kind == 'num':
+                index = next((i for i, span in enumerate(spans) if span[0] <= offset < span[1]),
+                             None)
+                if index is None:
+                    raise ValueError(f'{", ".join(paths)}: a number between them, at byte '
+                                     f'{offset}, is not among them')
+                if offset == spans[index][0]:
+                    items.append(('' if paths[index] in self._scalars else '*') + f'v{index}')
+        namespace['pack_into'] = struct.Struct(fmt).pack_into
+        exec(f'def write({", ".join(f"v{i}" for i in range(len(paths)))}):\n'
+             f'    pack_into(buffer, {spans[0][0]}, {", ".join(items)})\n', namespace)
+        return namespace['write']
 
     def paths(self) -> tuple:
         """Return every path ``pack`` takes, in the message's order."""
@@ -246,6 +274,7 @@ class CdrTemplate:
                 first = len(self._buffer) if first is None else first
                 formats += argument
                 fields.append(f'{field}=v[{self._number(path, argument, (value,))}]')
+                self._scalars.add(path)
             elif kind == 'msg':
                 offset, nested, expression = self._write(value, path + '.')
                 contiguous = contiguous and nested is not None
@@ -307,9 +336,10 @@ class CdrTemplate:
             data, fmt, count = fmt, f'{len(fmt)}s', 1
         elif kind == 'pad':
             data, fmt = bytes(fmt), f'{fmt}x'
-        self._buffer += data
         if data:
             self._layout.append((kind, fmt, count))
+            self._offsets.append(len(self._buffer))
+        self._buffer += data
 
     def _align(self, size: int) -> None:
         self._emit('pad', -(len(self._buffer) - HEADER_SIZE) % size)

@@ -10,11 +10,20 @@ from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 
+# A JointState's number fields after its stamp, in the message's order.
+JOINT_STATE_NUMBERS = ('position', 'velocity', 'effort')
+
+
 def joint_state(names, frame_id: str = '') -> JointState:
     """Return a JointState of ``names`` with a position, velocity and effort each (zeros)."""
     zeros = [0.0] * len(names)
     return JointState(header=Header(frame_id=frame_id), name=list(names), position=zeros,
                       velocity=zeros, effort=zeros)
+
+
+# A one-point setpoint's number fields after its stamp, in the message's order.
+SETPOINT_NUMBERS = ('points.0.positions', 'points.0.velocities', 'points.0.accelerations',
+                    'points.0.time_from_start')
 
 
 def setpoint(names) -> JointTrajectory:

@@ -180,6 +180,41 @@ def test_a_refilled_template_is_what_rclpy_and_rosbags_make_of_the_same_numbers(
     assert template.read(template.data()) == CdrReader(type(message)).read(template.data())
 
 
+def _leaf_paths(template: CdrTemplate, message) -> list:
+    """Return the paths of every number field and sequence, no group: each number in one."""
+    return [path for path in template.paths()
+            if not hasattr(_value(message, path), 'get_fields_and_field_types')]
+
+
+@pytest.mark.parametrize('message', _messages(), ids=lambda m: type(m).__name__)
+def test_one_packer_call_writes_what_packing_each_field_writes(message):
+    by_field, at_once = CdrTemplate(message), CdrTemplate(message)
+    values = _refilled(by_field, message, 3.0)
+    paths = _leaf_paths(at_once, message)
+    scalar = [not hasattr(_value(message, path), '__len__') for path in paths]
+    at_once.packer(*paths)(*(values[p][0] if one else values[p]
+                             for p, one in zip(paths, scalar)))
+    assert at_once.data() == by_field.data()
+    # a group's path stands for its numbers, and a packer writes nothing outside its span
+    stamp_only, fresh = CdrTemplate(message), CdrTemplate(message)
+    stamp_only.packer('header.stamp')((values['header.stamp.sec'][0],
+                                       values['header.stamp.nanosec'][0]))
+    received = deserialize_message(stamp_only.data(), type(message))
+    assert (received.header.stamp.sec, received.header.stamp.nanosec) == (
+        values['header.stamp.sec'][0], values['header.stamp.nanosec'][0])
+    assert stamp_only.data()[12:] == fresh.data()[12:]  # after the 4-byte header and stamp
+
+
+def test_a_packer_refuses_paths_out_of_order_or_leaving_a_number_out():
+    template = CdrTemplate(layouts.joint_state(NAMES))
+    with pytest.raises(ValueError, match='not in the message order'):
+        template.packer('velocity', 'position')
+    with pytest.raises(ValueError, match='not among them'):
+        template.packer('header.stamp', 'velocity')  # position lies between
+    with pytest.raises(KeyError):
+        template.packer('header.stamp', 'speed')
+
+
 def test_grouped_paths_write_the_contiguous_numbers_of_a_nested_message():
     template = CdrTemplate(WrenchStamped())
     template.pack('header.stamp', 12, 34)

@@ -69,6 +69,7 @@ class TrajectoryNode(Node):
         self._plan_pub = self.create_publisher(JointTrajectory, PLAN_TOPIC, latched)
         # One serialized setpoint, its numbers rewritten per setpoint (publish takes bytes).
         self._setpoint = CdrTemplate(layouts.setpoint(self._joint_names))
+        self._write_setpoint = self._setpoint.packer('header.stamp', *layouts.SETPOINT_NUMBERS)
         self._created_ns = self.get_clock().now().nanoseconds
         self._start_ns = None
         self._next_index = 0
@@ -113,13 +114,10 @@ class TrajectoryNode(Node):
     def _publish_setpoint(self, index: int) -> None:
         positions, velocities, accelerations = self._sampler.at(index)
         offset_ns = time_from_start_ns(index, self._rate_hz)
-        setpoint = self._setpoint
-        setpoint.pack('points.0.positions', *positions.tolist())
-        setpoint.pack('points.0.velocities', *velocities.tolist())
-        setpoint.pack('points.0.accelerations', *accelerations.tolist())
-        setpoint.pack('points.0.time_from_start', *divmod(offset_ns, NS_PER_S))
-        setpoint.pack('header.stamp', *divmod(self._start_ns + offset_ns, NS_PER_S))
-        self._setpoint_pub.publish(setpoint.data())
+        self._write_setpoint(divmod(self._start_ns + offset_ns, NS_PER_S), positions.tolist(),
+                             velocities.tolist(), accelerations.tolist(),
+                             divmod(offset_ns, NS_PER_S))
+        self._setpoint_pub.publish(self._setpoint.data())
 
     def _finish(self) -> None:
         self._timer.cancel()

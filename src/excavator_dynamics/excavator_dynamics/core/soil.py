@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import math
 
 from excavator_description.model import Machine, Soil
-from excavator_description.urdf import plane_to_base
+from excavator_description.urdf import plane_to_base, plane_to_base_floats
 from excavator_dynamics.core.kinematics import tip_sample, tip_state, wrapped
 import numpy as np
 
@@ -116,6 +116,26 @@ SOIL_STATE_FIELDS = {
     'rake_angle_rad': 'rake_angle_rad', 'retained_volume_m3': 'volume_m3',
     'payload_mass_kg': 'payload_mass_kg', 'payload_inertia_kg_m2': 'payload_inertia_kg_m2',
     'cutting_term_n': 'cutting_term_n', 'surcharge_term_n': 'surcharge_term_n'}
+
+
+# SoilState's number fields after its stamp, in the message's order, and the SoilForce arrays
+# of all but the payload centroid.
+SOIL_STATE_PATHS = ('cutting_depth_m', 'failure_angle_rad', 'rake_angle_rad',
+                    'retained_volume_m3', 'payload_mass_kg', 'payload_centroid',
+                    'payload_inertia_kg_m2', 'cutting_term_n', 'surcharge_term_n')
+_CENTROID = SOIL_STATE_PATHS.index('payload_centroid')
+_SOIL_STATE_ARRAYS = tuple(SOIL_STATE_FIELDS[path] for path in SOIL_STATE_PATHS
+                           if path != 'payload_centroid')
+
+
+def soil_state_sample(soil: SoilForce, index: int = 0) -> list:
+    """:func:`soil_state_values` of sample ``index``, by SOIL_STATE_PATHS (the node's path).
+
+    Numbers, and the payload centroid as base_link (x, y, z), for ``CdrTemplate.packer``.
+    """
+    values = [getattr(soil, name)[index] for name in _SOIL_STATE_ARRAYS]
+    values.insert(_CENTROID, plane_to_base_floats(*soil.payload_centroid_m[:, index].tolist()))
+    return values
 
 
 def soil_state_values(soil: SoilForce) -> dict:
