@@ -6,12 +6,11 @@ stamp. HydraulicRatings go out transient local at start and when the machine cha
 overflowing inputs are refused and counted; /diagnostics reports the core's window policy.
 """
 
-from collections import deque
-
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from excavator_description.input_checks import (
     check_finite_results, InputRejected, ordered_floats, stamp_nanoseconds)
-from excavator_hydraulics.core.diagnostics import input_report, margin_reports, Thresholds
+from excavator_hydraulics.core.diagnostics import (
+    input_report, margin_reports, SampleWindow, Thresholds)
 from excavator_hydraulics.core.hydraulics import HydraulicModel
 from excavator_hydraulics.core.outputs import ratings, sample_figures
 from excavator_hydraulics.pairing import StampPairs
@@ -32,7 +31,6 @@ from sensor_msgs.msg import JointState
 # Unpaired stamps kept per side: as deep as the topics' history, since a burst can deliver a
 # whole queue of torques before the first of their cylinder messages.
 PENDING_STAMPS = STREAM_DEPTH
-MAX_WINDOW_SAMPLES = 100_000
 LOG_THROTTLE_S = 1.0
 
 
@@ -61,7 +59,6 @@ class HydraulicsNode(Node):
                                                 STREAM_DEPTH)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         self._pairs = StampPairs(PENDING_STAMPS)
-        self._window = deque(maxlen=MAX_WINDOW_SAMPLES)
         self._counts = dict.fromkeys(('answered', 'rejected_torques', 'rejected_cylinders',
                                       'rejected_results'), 0)
         self._reported = dict(self._counts)
@@ -81,6 +78,8 @@ class HydraulicsNode(Node):
         self._names = {'torques': self._joint_names, 'cylinders': self._cylinder_names}
         self._readers = {side: CdrReader(JointState, layouts.joint_state(names))
                          for side, names in self._names.items()}
+        # A new machine's margins start a new window.
+        self._window = SampleWindow(len(self._cylinder_names), len(self._joint_names))
         # One serialized message refilled for every sample, laid out at the first one.
         self._state = None
         self._ratings_pub.publish(HydraulicRatings(cylinder_names=self._cylinder_names,
@@ -123,7 +122,7 @@ class HydraulicsNode(Node):
             self._write_state = self._state.packer('header.stamp', *figures)
         self._write_state((stamp.sec, stamp.nanosec), *figures.values())
         self._state_pub.publish(self._state.data())
-        self._window.append(sample)
+        self._window.append(*sample)
         self._counts['answered'] += 1
 
     def _publish_diagnostics(self) -> None:

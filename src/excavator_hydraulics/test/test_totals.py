@@ -5,8 +5,8 @@ import math
 
 from excavator_description import description_path, EXCAVATOR_20T_FILE, load_machine
 from excavator_hydraulics.core.diagnostics import (
-    cylinder_reports, ERROR, margin_reports, OK, supply_report, Thresholds, WARN,
-    window_reports)
+    cylinder_reports, ERROR, margin_reports, OK, SampleWindow, supply_report, Thresholds,
+    WARN, window_reports)
 from excavator_hydraulics.core.hydraulics import (
     evaluate, evaluate_cycle, HydraulicModel, summarize)
 from excavator_hydraulics.core.outputs import figures, ratings, sample_figures
@@ -66,19 +66,35 @@ def test_ratings_are_the_machines_own():
 def test_a_window_of_single_samples_reports_as_the_whole_cycle():
     cycle = quintic_cycle(4.0, samples=41)
     inputs = (cycle.force_n, cycle.velocity_m_s, cycle.torque_n_m, cycle.rate_rad_s)
-    window = [tuple(a[:, k] for a in inputs) for k in range(cycle.time_s.size)]
+    window = SampleWindow(3, 3, capacity=cycle.time_s.size)
+    for k in range(cycle.time_s.size):
+        window.append(*(a[:, k].tolist() for a in inputs))
     state = evaluate_cycle(MODEL, cycle)
+    expected = window_reports(state, summarize(MODEL, state), Thresholds())
+    assert margin_reports(MODEL, window, Thresholds()) == expected
+    window.clear()
+    assert [r.level for r in margin_reports(MODEL, window, Thresholds())] == [3] * 4
+
+
+def test_a_full_window_keeps_the_newest_samples_whose_extremes_no_order_changes():
+    cycle = quintic_cycle(4.0, samples=41)
+    inputs = (cycle.force_n, cycle.velocity_m_s, cycle.torque_n_m, cycle.rate_rad_s)
+    window = SampleWindow(3, 3, capacity=25)
+    for k in range(cycle.time_s.size):
+        window.append(*(a[:, k].tolist() for a in inputs))
+    assert len(window) == 25
+    newest = evaluate(MODEL, *(a[:, -25:] for a in inputs))
     assert margin_reports(MODEL, window, Thresholds()) == window_reports(
-        state, summarize(MODEL, state), Thresholds())
-    assert [r.level for r in margin_reports(MODEL, [], Thresholds())] == [3] * 4
+        newest, summarize(MODEL, newest), Thresholds())
 
 
 def test_two_cylinders_on_one_joint_report_each_its_own_piston_power():
     machine = load_machine(description_path(EXCAVATOR_20T_FILE))
     model = HydraulicModel.from_machine(machine)
     force, speed = np.array([2e5, 1e5, -5e4, 3e4]), np.array([0.05, 0.05, -0.1, 0.2])
-    reports = margin_reports(model, [(force, speed, np.full(3, 1e3), np.full(3, 0.1))],
-                             Thresholds())
+    window = SampleWindow(4, 3, capacity=1)
+    window.append(force, speed, np.full(3, 1e3), np.full(3, 0.1))
+    reports = margin_reports(model, window, Thresholds())
     assert len(reports) == len(machine.cylinders) + 1 == 5
     assert [r.values['peak_cylinder_power_w'] for r in reports[:4]] == pytest.approx(
         np.abs(force * speed), rel=1e-15)

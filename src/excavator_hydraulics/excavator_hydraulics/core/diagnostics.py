@@ -8,12 +8,15 @@ figures behind its level, named with their units.
 """
 
 from dataclasses import asdict, dataclass, field, fields
+import struct
 
 import numpy as np
 
 from .hydraulics import evaluate, summarize
 
 OK, WARN, ERROR, STALE = 0, 1, 2, 3
+# Samples a window holds at most: 100 s at 1 kHz, far longer than a report's period.
+WINDOW_CAPACITY = 100_000
 
 
 def _threshold(description: str) -> float:
@@ -119,17 +122,50 @@ def stale_reports(count: int) -> list[Report]:
     return [Report(STALE, 'no samples since the last report', {'sample_count': 0})] * count
 
 
-def margin_reports(model, samples, thresholds: Thresholds) -> list[Report]:
+class SampleWindow:
+    """The samples a node collected since its last report, for :func:`margin_reports`.
+
+    Each sample (force_n, velocity_m_s per cylinder; torque_n_m, rate_rad_s per joint, as
+    floats) is one ``struct`` write into a preallocated buffer, which the report views as
+    arrays without a copy: converting a list of samples stalled the node's setpoint path for
+    about a millisecond a report at 1 kHz. Past ``capacity`` the oldest samples are
+    overwritten; the report's figures are extremes and counts, which no order changes.
+    """
+
+    def __init__(self, cylinders: int, joints: int, capacity: int = WINDOW_CAPACITY):
+        self._sizes = (cylinders, cylinders, joints, joints)
+        self._row = struct.Struct(f'={sum(self._sizes)}d')
+        self._buffer = bytearray(self._row.size * capacity)
+        self._capacity, self._count = capacity, 0
+
+    def append(self, force_n, velocity_m_s, torque_n_m, rate_rad_s) -> None:
+        slot = self._count % self._capacity
+        self._row.pack_into(self._buffer, slot * self._row.size, *force_n, *velocity_m_s,
+                            *torque_n_m, *rate_rad_s)
+        self._count += 1
+
+    def __len__(self) -> int:
+        return min(self._count, self._capacity)
+
+    def clear(self) -> None:
+        self._count = 0
+
+    def columns(self) -> list:
+        """Return the four inputs as arrays (rows, samples), views of the buffer."""
+        width = sum(self._sizes)
+        rows = np.frombuffer(self._buffer, count=len(self) * width).reshape(-1, width)
+        edges = np.cumsum((0,) + self._sizes)
+        return [rows[:, start:end].T for start, end in zip(edges[:-1], edges[1:])]
+
+
+def margin_reports(model, window: SampleWindow, thresholds: Thresholds) -> list[Report]:
     """Every cylinder's report, then the supply's, over a window of single samples.
 
-    ``samples`` holds one (force_n, velocity_m_s, torque_n_m, rate_rad_s) tuple of 1-D arrays
-    per sample, as a node collects them; an empty window is STALE.
+    An empty window is STALE.
     """
-    if not samples:
+    if not len(window):
         return stale_reports(model.bore_m.size + 1)
-    # One conversion per column (np.stack would make an array of every sample first: 7 ms
-    # instead of 1 for a second's window at 1 kHz, a stall of the node's setpoint path).
-    state = evaluate(model, *(np.array(column, dtype=float).T for column in zip(*samples)))
+    state = evaluate(model, *window.columns())
     return window_reports(state, summarize(model, state), thresholds)
 
 
