@@ -132,13 +132,15 @@ def check_finite_results(arrays: dict) -> None:
     """
     for key, values in arrays.items():
         # One sample's few values are checked as floats: numpy's per-call cost is larger.
-        if isinstance(values, (float, int)):
-            values = [values]
-        elif not isinstance(values, list):
+        kind = type(values)
+        if kind is list:  # the per-sample path's own type first: no further test
+            finite = all(map(math.isfinite, values))
+        elif kind is float or isinstance(values, (float, int)):
+            finite = math.isfinite(values)
+        else:
             values = np.ravel(values)
-            values = values.tolist() if values.size <= FEW_VALUES else values
-        finite = (all(map(math.isfinite, values)) if isinstance(values, list)
-                  else np.isfinite(values).all())
+            finite = (all(map(math.isfinite, values.tolist())) if values.size <= FEW_VALUES
+                      else np.isfinite(values).all())
         if not finite:
             raise InputRejected(f'{key}: non-finite result {listed(np.ravel(values).tolist())} '
                                 '(input magnitudes overflow)')
