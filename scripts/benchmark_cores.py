@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Benchmark the cores per setpoint, apart from ROS; print each figure beside its baseline.
 
-1. ``DynamicsChain.step`` (soil, torques, cylinders in plain floats) on the 10 s quintic cycle
-   at 1 kHz, in the soil and above it, the setpoints lists of floats as dynamics_node passes
-   them, against the same setpoints through the vectorized cores on one-sample arrays (goal:
-   under 30 us); with ``reuse_result`` as dynamics_node runs it.
+1. ``DynamicsChain.sample`` (soil, torques, cylinders in plain floats: dynamics_node's call)
+   and ``step`` (the same as arrays) on the 10 s quintic cycle at 1 kHz, in the soil and above
+   it, the setpoints lists of floats as dynamics_node passes them, against the same setpoints
+   through the vectorized cores on one-sample arrays (goal: under 30 us).
 2. The hydraulics core on one sample: ``evaluate_sample`` (a HydraulicState of one sample) and
    ``outputs.sample_figures`` (the message's figures in floats, hydraulics_node's one call)
    against ``evaluate`` on 1-D arrays (goal: under 15 us).
@@ -32,6 +32,14 @@ import numpy as np
 
 CHUNK = 100  # setpoints a timed run steps through
 REPEATS = 30
+
+
+class Samples:
+    """DynamicsChain.sample, dynamics_node's call, as a stepper."""
+
+    def __init__(self, machine):
+        self._chain = DynamicsChain(machine)
+        self.step, self.reset = self._chain.sample, self._chain.reset
 
 
 class ArraySteps:
@@ -106,13 +114,13 @@ def main() -> int:
     above = np.flatnonzero(whole.soil.depth_m == 0.0)
     print(f'load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; '
           f'best of {REPEATS} runs of {CHUNK} setpoints each')
-    print('DynamicsChain.step per setpoint (baseline: the vectorized cores on one-sample arrays):')
-    baseline, reused = ArraySteps(machine), DynamicsChain(machine, reuse_result=True)
+    print('DynamicsChain per setpoint (baseline: the vectorized cores on one-sample arrays):')
+    baseline, sampler = ArraySteps(machine), Samples(machine)
     for label, samples in (('cutting', in_soil), ('above the ground', above)):
         start = int(samples[samples.size // 2])
         baseline_s = per_setpoint_s(baseline, columns, start)
-        row(label, per_setpoint_s(chain, float_columns, start), baseline_s)
-        row(f'{label}, reuse_result', per_setpoint_s(reused, float_columns, start), baseline_s)
+        row(f'sample, {label}', per_setpoint_s(sampler, float_columns, start), baseline_s)
+        row(f'step (arrays), {label}', per_setpoint_s(chain, float_columns, start), baseline_s)
 
     model = HydraulicModel.from_machine(machine)
     inputs = (whole.cylinders.force_n, whole.cylinders.velocity_m_s, whole.joint_torque_n_m,

@@ -9,13 +9,13 @@ non-finite is sent but the soil state's angles (NaN while the bucket is not cutt
 from diagnostic_msgs.msg import DiagnosticArray
 from excavator_description.input_checks import InputRejected, stamp_nanoseconds
 from excavator_description.urdf import machine_urdf, payload_frame, plane_to_base_floats
-from excavator_dynamics.core.cylinders import sample_problems, sample_publishable
+from excavator_dynamics.core.cylinders import values_problems, values_publishable
 from excavator_dynamics.core.diagnostics import DiagnosticsWindow
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_dynamics.core.setpoints import (
     checked_setpoint, DEFAULT_MAX_JOINT_ACCELERATION_RAD_S2, DEFAULT_MAX_JOINT_SPEED_RAD_S,
     NS_PER_S, SetpointLimits, SetpointStream)
-from excavator_dynamics.core.soil import SOIL_STATE_PATHS, soil_state_sample
+from excavator_dynamics.core.soil import SAMPLE_TIP_FORCE, SOIL_STATE_PATHS, soil_state_sample
 from excavator_msgs.msg import SoilState
 from excavator_ros_common import layouts
 from excavator_ros_common.cdr import CdrReader, CdrTemplate
@@ -73,8 +73,8 @@ class DynamicsNode(Node):
     def _use_machine(self, machine) -> None:
         self._machine = machine
         self._limits = SetpointLimits.from_parameters(machine, self._bounds)
-        # One serialized message per topic and one chain result, refilled per setpoint.
-        self._stream = SetpointStream(DynamicsChain(machine, reuse_result=True))
+        # One serialized message per topic, refilled per setpoint.
+        self._stream = SetpointStream(DynamicsChain(machine))
         self._setpoint_reader = CdrReader(JointTrajectory, layouts.setpoint(machine.joint_names))
         self._torques = CdrTemplate(layouts.joint_state(machine.joint_names))
         self._cylinders = CdrTemplate(layouts.joint_state(machine.cylinder_names))
@@ -108,25 +108,25 @@ class DynamicsNode(Node):
     def _publish(self, stamp, setpoint, result) -> None:
         stamp, write = (stamp.sec, stamp.nanosec), self._writers
         write['torques'](stamp, setpoint['positions'], setpoint['velocities'],
-                         result.joint_torque_n_m[:, 0].tolist())
+                         result.joint_torque_n_m)
         data = self._torques.data()
         self._torque_pub.publish(data)
         self._joint_states_pub.publish(data)
-        write['wrench'](stamp, plane_to_base_floats(*result.soil.tip_force_n[:, 0].tolist()))
+        write['wrench'](stamp, plane_to_base_floats(*result.soil[SAMPLE_TIP_FORCE]))
         self._soil_pub.publish(self._wrench.data())
         write['soil_state'](stamp, *soil_state_sample(result.soil))
         self._soil_state_pub.publish(self._soil_state.data())
-        cylinders = result.cylinders
-        problems = sample_problems(self._machine, cylinders)
+        cylinders, flags = result.cylinders, result.cylinder_flags
+        problems = values_problems(self._machine, cylinders, flags)
         self._window.answered(problems)
         if problems:
             self.get_logger().error(f'cylinders: {self._window.last_cylinder_problem}',
                                     throttle_duration_sec=LOG_THROTTLE_S)
-        if not sample_publishable(cylinders):
+        if not values_publishable(cylinders, flags):
             return
-        write['cylinders'](stamp, cylinders.length_m[:, 0].tolist(),
-                           cylinders.velocity_m_s[:, 0].tolist(),
-                           cylinders.force_n[:, 0].tolist())
+        count = len(flags) // 2
+        write['cylinders'](stamp, cylinders[:count], cylinders[count:2 * count],
+                           cylinders[2 * count:])
         self._cylinder_pub.publish(self._cylinders.data())
 
     def _publish_diagnostics(self) -> None:

@@ -5,7 +5,6 @@ floats one setpoint at a time. Streams go through the soil's entry and exit, a f
 carried as payload, the return and a second dig, on both machine descriptions and every soil.
 """
 
-from copy import deepcopy
 from dataclasses import fields
 
 from excavator_description import load_machine
@@ -58,16 +57,14 @@ def test_chain_step_equals_evaluate_through_entry_exit_payload_and_return(name, 
                                   whole.joint_torque_n_m)
     assert_same_fields([s.soil for s in stepped], whole.soil, 'soil')
     assert_same_fields([s.cylinders for s in stepped], whole.cylinders, 'cylinders')
-    # The node's chain refills one result: the same numbers, read before the next step.
-    reused, copies = DynamicsChain(machine, reuse_result=True), []
-    for n in range(samples.time_s.size):
-        result = reused.step(*(a[:, n] for a in arrays))
-        copies.append(deepcopy(result))
-    assert result is reused.step(*(a[:, 0] for a in arrays))
-    np.testing.assert_array_equal(np.hstack([c.joint_torque_n_m for c in copies]),
-                                  whole.joint_torque_n_m)
-    assert_same_fields([c.soil for c in copies], whole.soil, 'reused soil')
-    assert_same_fields([c.cylinders for c in copies], whole.cylinders, 'reused cylinders')
+    # The node's path, DynamicsChain.sample, hands over plain floats only (no numpy scalar
+    # on the per-message path); step is the same sample as arrays.
+    chain.reset()
+    for n in range(0, samples.time_s.size, 97):
+        sample = chain.sample(*(a[:, n] for a in arrays))
+        numbers = sample.joint_torque_n_m + list(sample.soil) + sample.cylinders
+        assert {type(v) for v in numbers} == {float}, n
+        assert {type(v) for v in [sample.beyond_blade, *sample.cylinder_flags]} == {bool}, n
 
 
 @pytest.mark.parametrize('name', sorted(MACHINES))

@@ -133,25 +133,42 @@ def publishable(states: CylinderStates) -> np.ndarray:
 
 
 def sample_publishable(states: CylinderStates, index: int = 0) -> bool:
-    """:func:`publishable` of sample ``index`` alone, in floats (the node's per-message path)."""
-    values = (states.length_m[:, index].tolist() + states.velocity_m_s[:, index].tolist()
-              + states.force_n[:, index].tolist())
-    return not any(states.singular[:, index].tolist()) and all(map(math.isfinite, values))
+    """:func:`publishable` of sample ``index`` alone (see :func:`values_publishable`)."""
+    values, flags = _sample_floats(states, index)
+    return values_publishable(values, flags)
+
+
+def values_publishable(values: list, flags: list) -> bool:
+    """:func:`publishable` of one sample's :meth:`CylinderSample.values`, in floats."""
+    return not any(flags[1::2]) and all(map(math.isfinite, values))
 
 
 def sample_problems(machine: Machine, states: CylinderStates, index: int = 0) -> list[str]:
     """Return one message per cylinder that cannot follow sample ``index`` (empty when fine)."""
+    return values_problems(machine, *_sample_floats(states, index))
+
+
+def values_problems(machine: Machine, values: list, flags: list) -> list[str]:
+    """:func:`sample_problems` of one sample's :meth:`CylinderSample.values` (the node's)."""
     problems = []
-    for row, cylinder in enumerate(machine.cylinders):
-        length = states.length_m[row, index]
-        if states.singular[row, index]:
+    for cylinder, length, within, singular in zip(machine.cylinders, values, flags[0::2],
+                                                  flags[1::2]):
+        if singular:
             problems.append(f'{cylinder.name}: singular linkage (dL/dtheta ~ 0 or the '
                             'four-bar cannot close), force unbounded')
-        if not states.within_stroke[row, index]:
+        if not within:
             problems.append(
                 f'{cylinder.name}: length {length:.4f} m outside the stroke '
                 f'[{cylinder.retracted_length_m}, {cylinder.extended_length_m:.4f}] m')
     return problems
+
+
+def _sample_floats(states: CylinderStates, index: int) -> tuple:
+    """Return sample ``index`` of ``states`` laid out as :meth:`CylinderSample.values`."""
+    values = (states.length_m[:, index].tolist() + states.velocity_m_s[:, index].tolist()
+              + states.force_n[:, index].tolist())
+    flags = np.stack([states.within_stroke[:, index], states.singular[:, index]], axis=1)
+    return values, flags.ravel().tolist()
 
 
 def check_sample(machine: Machine, states: CylinderStates, index: int = 0) -> None:

@@ -14,7 +14,8 @@ from excavator_description.input_checks import (  # noqa: F401  (dynamics_node's
     check_finite_results, check_within, DEFAULT_MAX_JOINT_ACCELERATION_RAD_S2,
     DEFAULT_MAX_JOINT_SPEED_RAD_S, InputRejected, ordered_arrays, ordered_floats)
 from excavator_description.model import Machine
-from excavator_dynamics.core.pipeline import DynamicsChain, DynamicsResult
+from excavator_dynamics.core.pipeline import DynamicsChain, DynamicsSample
+from excavator_dynamics.core.soil import SAMPLE_TIP_FORCE
 import numpy as np
 
 # dynamics_node's parameter of each bound: (parameter name, SetpointLimits field, default).
@@ -150,15 +151,15 @@ class SetpointStream:
         self._chain = chain
         self._last_stamp_ns = None
 
-    def answer(self, setpoint: dict, time_from_start_ns: int, stamp_ns: int) -> DynamicsResult:
-        """Return the results of one setpoint; InputRejected if they are not finite."""
+    def answer(self, setpoint: dict, time_from_start_ns: int, stamp_ns: int) -> DynamicsSample:
+        """Return the results of one setpoint in floats; InputRejected if they are not finite."""
         if starts_cut(time_from_start_ns, stamp_ns, self._last_stamp_ns):
             self._chain.reset()
         self._last_stamp_ns = stamp_ns
-        result = self._chain.step(*(setpoint[key] for key in JOINT_ARRAYS))
+        result = self._chain.sample(*(setpoint[key] for key in JOINT_ARRAYS))
         try:
             check_finite_results({'joint torques': result.joint_torque_n_m,
-                                  'soil force': result.soil.tip_force_n})
+                                  'soil force': list(result.soil[SAMPLE_TIP_FORCE])})
         except InputRejected:
             self._chain.reset()
             raise

@@ -108,6 +108,11 @@ class SoilForce:
 # 2-vector): how many, and those the torques use.
 SAMPLE_ROWS = len(SoilForce.__dataclass_fields__) + 1
 SAMPLE_TIP_FORCE, SAMPLE_PAYLOAD_MASS, SAMPLE_PAYLOAD_INERTIA = slice(13, 15), 15, 16
+SAMPLE_PAYLOAD_CENTROID = slice(17, 19)
+# The row of each scalar field (the 13 before the tip force, then the payload's two).
+SAMPLE_ROW = {name: row for row, name in enumerate(
+    [name for name in SoilForce.__dataclass_fields__ if name != 'beyond_blade'][:13])} | {
+    'payload_mass_kg': SAMPLE_PAYLOAD_MASS, 'payload_inertia_kg_m2': SAMPLE_PAYLOAD_INERTIA}
 
 
 # excavator_msgs/SoilState's number fields and the SoilForce arrays they carry.
@@ -124,17 +129,17 @@ SOIL_STATE_PATHS = ('cutting_depth_m', 'failure_angle_rad', 'rake_angle_rad',
                     'retained_volume_m3', 'payload_mass_kg', 'payload_centroid',
                     'payload_inertia_kg_m2', 'cutting_term_n', 'surcharge_term_n')
 _CENTROID = SOIL_STATE_PATHS.index('payload_centroid')
-_SOIL_STATE_ARRAYS = tuple(SOIL_STATE_FIELDS[path] for path in SOIL_STATE_PATHS
-                           if path != 'payload_centroid')
+_SOIL_STATE_ROWS = tuple(SAMPLE_ROW[SOIL_STATE_FIELDS[path]] for path in SOIL_STATE_PATHS
+                         if path != 'payload_centroid')
 
 
-def soil_state_sample(soil: SoilForce, index: int = 0) -> list:
-    """:func:`soil_state_values` of sample ``index``, by SOIL_STATE_PATHS (the node's path).
+def soil_state_sample(soil_rows) -> list:
+    """:func:`soil_state_values` of one sample's float rows, by SOIL_STATE_PATHS (the node's).
 
     Numbers, and the payload centroid as base_link (x, y, z), for ``CdrTemplate.packer``.
     """
-    values = [getattr(soil, name)[index] for name in _SOIL_STATE_ARRAYS]
-    values.insert(_CENTROID, plane_to_base_floats(*soil.payload_centroid_m[:, index].tolist()))
+    values = [soil_rows[row] for row in _SOIL_STATE_ROWS]
+    values.insert(_CENTROID, plane_to_base_floats(*soil_rows[SAMPLE_PAYLOAD_CENTROID]))
     return values
 
 
