@@ -24,6 +24,7 @@ from excavator_ros_common.parameters import (
 from excavator_ros_common.topics import (
     CYLINDER_TOPIC, DIAGNOSTICS_TOPIC, HYDRAULIC_RATINGS_TOPIC, HYDRAULIC_STATE_TOPIC,
     NAMESPACE, STREAM_DEPTH, TORQUE_TOPIC)
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import JointState
@@ -61,24 +62,24 @@ class HydraulicsNode(Node):
         self._pairs = StampPairs(PENDING_STAMPS)
         self._counts = dict.fromkeys(('answered', 'rejected_torques', 'rejected_cylinders',
                                       'rejected_results'), 0)
-        self._reported = dict(self._counts)
-        self._last_rejection = ''
+        self._reported, self._last_rejection = dict(self._counts), ''
+        self._matched = dict.fromkeys(StampPairs.SIDES, 0)  # publishers matched, per input
         self._inputs = tuple(self.create_subscription(
             JointState, topic, lambda data, side=side: self._take(side, data), STREAM_DEPTH,
-            raw=True) for side, topic in (('torques', TORQUE_TOPIC),
-                                          ('cylinders', CYLINDER_TOPIC)))
+            raw=True, event_callbacks=SubscriptionEventCallbacks(
+                matched=lambda info, side=side: self._matched.update({side: info.current_count})))
+            for side, topic in zip(StampPairs.SIDES, (TORQUE_TOPIC, CYLINDER_TOPIC)))
         self.create_timer(1.0 / rate_hz, self._publish_diagnostics)
         self.get_logger().info(f'answering {TORQUE_TOPIC} + {CYLINDER_TOPIC} (paired by stamp) '
                                f'on {HYDRAULIC_STATE_TOPIC}')
 
-    def _use_machine(self, machine) -> None:
+    def _use_machine(self, machine) -> None:  # a new machine starts a new margins window
         self._model = HydraulicModel.from_machine(machine)
         self._joint_names = list(machine.joint_names)
         self._cylinder_names = list(machine.cylinder_names)
         self._names = {'torques': self._joint_names, 'cylinders': self._cylinder_names}
         self._readers = {side: CdrReader(JointState, layouts.joint_state(names))
                          for side, names in self._names.items()}
-        # A new machine's margins start a new window.
         self._window = SampleWindow(len(self._cylinder_names), len(self._joint_names))
         # One serialized message refilled for every sample, laid out at the first one.
         self._state = None
@@ -96,8 +97,7 @@ class HydraulicsNode(Node):
             self.get_logger().error(f'{side} message refused: {error}',
                                     throttle_duration_sec=LOG_THROTTLE_S)
             return
-        publishers = max(subscription.get_publisher_count() for subscription in self._inputs)
-        pair = self._pairs.add(side, stamp_ns, checked, publishers)
+        pair = self._pairs.add(side, stamp_ns, checked, max(self._matched.values()))
         if pair is not None:
             self._answer(message.header.stamp, *pair)
 
@@ -138,7 +138,8 @@ class HydraulicsNode(Node):
     def _input_status(self) -> DiagnosticStatus:
         counts, reported = self._counts, self._reported
         rejected = any(counts[k] > reported[k] for k in counts if k.startswith('rejected_'))
-        publishers = {s.topic_name: s.get_publisher_count() for s in self._inputs}
+        publishers = {s.topic_name: self._matched[side]
+                      for side, s in zip(StampPairs.SIDES, self._inputs)}
         values = dict(zip(('torque_publisher_count', 'cylinder_publisher_count'),
                           publishers.values()), **self._pairs.counts(),
                       **{f'{name}_count': count for name, count in counts.items()})
