@@ -208,12 +208,12 @@ def test_a_sigint_during_a_split_is_handled_once_the_file_is_listed(tmp_path, mo
     writer = BagWriter(tmp_path / 'bag')
     for message in written[:10]:
         writer.write(*message)
-    dump = bag_io.yaml.safe_dump
+    dump = bag_io.yaml.dump  # with libyaml's safe dumper, as BagWriter writes metadata.yaml
 
     def interrupted_dump(*args, **kwargs):
         signal.raise_signal(signal.SIGINT)  # Ctrl-C while metadata.yaml is written
         return dump(*args, **kwargs)
-    monkeypatch.setattr(bag_io.yaml, 'safe_dump', interrupted_dump)
+    monkeypatch.setattr(bag_io.yaml, 'dump', interrupted_dump)
     with pytest.raises(KeyboardInterrupt):
         writer.split()
     monkeypatch.undo()
