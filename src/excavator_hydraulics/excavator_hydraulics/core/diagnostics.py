@@ -126,22 +126,26 @@ class SampleWindow:
     """The samples a node collected since its last report, for :func:`margin_reports`.
 
     Each sample (force_n, velocity_m_s per cylinder; torque_n_m, rate_rad_s per joint, as
-    floats) is one ``struct`` write into a preallocated buffer, which the report views as
-    arrays without a copy: converting a list of samples stalled the node's setpoint path for
-    about a millisecond a report at 1 kHz. Past ``capacity`` the oldest samples are
-    overwritten; the report's figures are extremes and counts, which no order changes.
+    floats) is one ``struct`` write into a buffer of rows, which the report reads as arrays in
+    one call: converting a list of samples stalled the node's setpoint path for about a
+    millisecond a report at 1 kHz. The buffer grows to the longest window seen; past
+    ``capacity`` the oldest samples are overwritten, since the report's figures are extremes
+    and counts, which no order changes.
     """
 
     def __init__(self, cylinders: int, joints: int, capacity: int = WINDOW_CAPACITY):
         self._sizes = (cylinders, cylinders, joints, joints)
         self._row = struct.Struct(f'={sum(self._sizes)}d')
-        self._buffer = bytearray(self._row.size * capacity)
+        self._blank_row = bytes(self._row.size)
+        self._buffer = bytearray()
         self._capacity, self._count = capacity, 0
 
     def append(self, force_n, velocity_m_s, torque_n_m, rate_rad_s) -> None:
-        slot = self._count % self._capacity
-        self._row.pack_into(self._buffer, slot * self._row.size, *force_n, *velocity_m_s,
-                            *torque_n_m, *rate_rad_s)
+        offset = self._count % self._capacity * self._row.size
+        if offset == len(self._buffer):
+            self._buffer += self._blank_row
+        self._row.pack_into(self._buffer, offset, *force_n, *velocity_m_s, *torque_n_m,
+                            *rate_rad_s)
         self._count += 1
 
     def __len__(self) -> int:
@@ -151,9 +155,9 @@ class SampleWindow:
         self._count = 0
 
     def columns(self) -> list:
-        """Return the four inputs as arrays (rows, samples), views of the buffer."""
+        """Return the four inputs as arrays (rows, samples), copied: the buffer may grow."""
         width = sum(self._sizes)
-        rows = np.frombuffer(self._buffer, count=len(self) * width).reshape(-1, width)
+        rows = np.frombuffer(self._buffer, count=len(self) * width).reshape(-1, width).copy()
         edges = np.cumsum((0,) + self._sizes)
         return [rows[:, start:end].T for start, end in zip(edges[:-1], edges[1:])]
 
