@@ -146,9 +146,9 @@ def write_replay_bag(path, machine: Machine, result: Replay,
 
 
 def _setpoint_batch(topic: str, raw):
-    """Return the setpoints as recorded as one batch, or None if they differ in size."""
-    log_ns, datas = zip(*raw)
-    if len(set(map(len, datas))) != 1:
+    """Return the recorded setpoints as one batch; None if they differ in size or are none."""
+    if len({len(data) for _, data in raw}) != 1:
         return None
+    log_ns, datas = zip(*raw)
     rows = np.frombuffer(b''.join(datas), np.uint8).reshape(len(datas), -1)
     return topic, SETPOINT_TYPE, rows, log_ns, np.arange(len(datas))

@@ -135,7 +135,7 @@ def check_finite_results(arrays: dict) -> None:
         kind = type(values)
         if kind is list:  # the per-sample path's own type first: no further test
             finite = all(map(math.isfinite, values))
-        elif kind is float or isinstance(values, (float, int)):
+        elif isinstance(values, (float, int)):
             finite = math.isfinite(values)
         else:
             values = np.ravel(values)

@@ -124,9 +124,7 @@ class DynamicsNode(Node):
                                     throttle_duration_sec=LOG_THROTTLE_S)
         if not values_publishable(cylinders, flags):
             return
-        count = len(flags) // 2
-        write['cylinders'](stamp, cylinders[:count], cylinders[count:2 * count],
-                           cylinders[2 * count:])
+        write['cylinders'](stamp, *result.cylinder_columns())
         self._cylinder_pub.publish(self._cylinders.data())
 
     def _publish_diagnostics(self) -> None:

@@ -42,6 +42,12 @@ class DynamicsSample(NamedTuple):
     cylinders: list
     cylinder_flags: list
 
+    def cylinder_columns(self) -> tuple:
+        """Return the cylinders' lengths, speeds and forces, each a list by cylinder."""
+        count = len(self.cylinder_flags) // 2
+        return (self.cylinders[:count], self.cylinders[count:2 * count],
+                self.cylinders[2 * count:])
+
     def result(self) -> DynamicsResult:
         """Return the same numbers as a DynamicsResult of one sample."""
         return DynamicsResult(np.array(self.joint_torque_n_m)[:, None],
