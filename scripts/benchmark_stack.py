@@ -11,6 +11,8 @@ Over the measuring window: the setpoints lost (stamps on the grid not answered b
 output), stamp -> last output latency (p50, p99, max), and each process's CPU share of one core
 from /proc. ``--load`` runs a CPU hog pinned to one core meanwhile (bounded in time, stopped with
 its process group). The load average is printed with every figure: other work moves them.
+``--realtime-priority N`` gives every node and relay ``-p realtime_priority:=N`` and puts this
+process (the probe) under SCHED_FIFO at N too; the hog keeps normal scheduling.
 """
 
 import argparse
@@ -23,6 +25,7 @@ import tempfile
 import time
 
 from excavator_ros_common.node_main import DEFAULT_EXECUTOR, EXECUTORS
+from excavator_ros_common.realtime import MAX_PRIORITY, NORMAL_SCHEDULING, use_fifo
 from excavator_ros_common.topics import qualified
 import numpy as np
 from stack_probe import (
@@ -31,6 +34,7 @@ from stack_probe import (
 
 HOG = ('import os, sys, time\n'
        'os.sched_setaffinity(0, {int(sys.argv[1])})\n'
+       'os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))\n'
        'deadline = time.monotonic() + float(sys.argv[2])\n'
        'while time.monotonic() < deadline:\n'
        '    pass\n')
@@ -59,7 +63,8 @@ def measure(kind: str, executor: str, rate_hz: float, args, log_dir: Path) -> di
     probe = Probe(watched(nodes), args.probe_executor)
     started = []
     try:
-        startup_s = start_chain(kind, executor, rate_hz, probe, log_dir, started)
+        startup_s = start_chain(kind, executor, rate_hz, probe, log_dir, started,
+                                realtime_priority=args.realtime_priority)
         window_ns = time.time_ns() + int(args.warmup_s * 1e9)
         window_ns = (window_ns, window_ns + int(args.duration_s * 1e9))
         time.sleep(args.warmup_s)  # the warm-up is wall time; figures come from the window
@@ -133,6 +138,10 @@ def main() -> int:
                         help='run a CPU hog pinned to one core during the runs')
     parser.add_argument('--load-core', type=int, default=os.cpu_count() - 1,
                         help='the core the hog is pinned to (default the last)')
+    parser.add_argument('--realtime-priority', type=int, default=NORMAL_SCHEDULING,
+                        choices=range(NORMAL_SCHEDULING, MAX_PRIORITY + 1), metavar='N',
+                        help='SCHED_FIFO priority of the nodes, relays and probe (default 0: '
+                             'normal scheduling)')
     parser.add_argument('--log-dir', type=Path, default=None,
                         help='node logs (default: a new temporary directory)')
     args = parser.parse_args()
@@ -142,6 +151,13 @@ def main() -> int:
     runs = [(executor, rate) for executor in executors for rate in args.rate_hz]
     print(f'{os.cpu_count()} CPUs, ROS_DOMAIN_ID {os.environ.get("ROS_DOMAIN_ID")}, probe '
           f'executor {args.probe_executor}, {load_text()}, node logs in {log_dir}')
+    refusal = use_fifo(args.realtime_priority)
+    if refusal:
+        print(f'benchmark_stack: {refusal}', file=sys.stderr)
+        return 1
+    if args.realtime_priority:
+        print(f'realtime priority {args.realtime_priority} (SCHED_FIFO): every node, relay and '
+              'the probe; the hog at normal scheduling')
     hog = None
     if args.load:
         bound_s = len(runs) * len(KINDS) * (args.warmup_s + args.duration_s + 90.0)

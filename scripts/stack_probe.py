@@ -124,9 +124,12 @@ class Probe:
         self.node.destroy_node()
 
 
-def start_node(node, kind: str, executor: str, rate_hz: float, env, log_path):
+def start_node(node, kind: str, executor: str, rate_hz: float, env, log_path,
+               realtime_priority: int = 0):
     """Start ``node`` of the stack ('stack') or its relay (a floor) with ``executor``."""
     parameters = {'executor': executor}
+    if realtime_priority:
+        parameters['realtime_priority'] = realtime_priority
     if not node.inputs:  # the source: starts once the probe listens, at once
         parameters.update(publish_rate_hz=rate_hz, wait_for_subscribers=1)
         if kind == 'stack':
@@ -141,12 +144,13 @@ def start_node(node, kind: str, executor: str, rate_hz: float, env, log_path):
 
 
 def start_chain(kind: str, executor: str, rate_hz: float, probe: Probe, log_dir: Path,
-                started: list, timeout_s: float = 60.0) -> dict:
+                started: list, timeout_s: float = 60.0, realtime_priority: int = 0) -> dict:
     """Start the chain one node at a time into ``started``; return its start-up figures.
 
     {executable: (process start -> first answer arrived, -> its first log line [s])}: the
     first log line comes at the end of the node's construction, so the difference is mostly
     discovery. A node that answers nothing within ``timeout_s`` (or ends) raises RuntimeError.
+    ``realtime_priority`` is given to every node (0: not at all, their default).
     """
     env = processes.ros_env()
     startup_s = {}
@@ -154,7 +158,7 @@ def start_chain(kind: str, executor: str, rate_hz: float, probe: Probe, log_dir:
         log_name = f'{kind.replace(" ", "_")}_{executor}_{rate_hz:g}hz_{node.executable}.log'
         log_path = log_dir / log_name
         started_ns = time.time_ns()
-        process = start_node(node, kind, executor, rate_hz, env, log_path)
+        process = start_node(node, kind, executor, rate_hz, env, log_path, realtime_priority)
         started.append(process)
         topic = answer_topic(node)
         deadline = time.monotonic() + timeout_s

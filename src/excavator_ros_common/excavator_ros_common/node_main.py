@@ -6,7 +6,10 @@ use (an unreadable ``--params-file``). A node that meets a failure it cannot run
 disk) sets its ``failure`` attribute to the reason: it then stops the same clean way as on a
 signal, logs the reason in one line and exits with code 1. Every node gets the read-only
 parameter ``executor`` (``-p executor:=events``), declared here after construction, which picks
-the executor that spins it; an unknown value is refused the same way. ``-h``/``--help`` before
+the executor that spins it; an unknown value is refused the same way. So is the read-only
+``realtime_priority`` (0, normal scheduling, by default): 1..99 puts every thread of the process
+under SCHED_FIFO at that priority before the spin (``realtime.use_fifo``); where the OS refuses
+it, the node warns once and runs with normal scheduling. ``-h``/``--help`` before
 any ``--ros-args`` prints the node's usage and exits 0 without starting it.
 
 SIGINT and SIGTERM only set a flag: the spin loop sees it after the callback that runs, and
@@ -21,8 +24,9 @@ import signal
 import sys
 
 from excavator_description.input_checks import bounded_reason
+from excavator_ros_common.realtime import MAX_PRIORITY, NORMAL_SCHEDULING, use_fifo
 from excavator_ros_common.topics import DEFAULT_NAMESPACE
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -59,6 +63,24 @@ def declare_executor(node) -> str:
         description='executor that spins this node', read_only=True,
         additional_constraints=f"one of {', '.join(EXECUTORS)}")
     return node.declare_parameter('executor', DEFAULT_EXECUTOR, descriptor).value
+
+
+def declare_realtime_priority(node) -> int:
+    """Declare the read-only ``realtime_priority`` parameter on ``node`` and return its value."""
+    descriptor = ParameterDescriptor(
+        description='SCHED_FIFO priority of every thread of the process; 0: normal scheduling',
+        read_only=True, integer_range=[IntegerRange(
+            from_value=NORMAL_SCHEDULING, to_value=MAX_PRIORITY, step=1)])
+    return node.declare_parameter('realtime_priority', NORMAL_SCHEDULING, descriptor).value
+
+
+def schedule(node, priority: int) -> None:
+    """Apply ``realtime_priority`` to the process; one line either way when it is asked for."""
+    refusal = use_fifo(priority)
+    if refusal:
+        node.get_logger().warning(refusal)
+    elif priority != NORMAL_SCHEDULING:
+        node.get_logger().info(f'every thread under SCHED_FIFO at priority {priority}')
 
 
 class StopFlag:
@@ -121,6 +143,7 @@ def run_node(factory, name: str, refusals=(), args=None, on_exit=None) -> None:
     try:
         node = factory()
         executor = make_executor(declare_executor(node))
+        priority = declare_realtime_priority(node)
     except (ParameterException, UnknownExecutor, *refusals) as error:
         rclpy.logging.get_logger(name).fatal(f'refusing to start: {bounded_reason(error)}')
         rclpy.try_shutdown()
@@ -131,6 +154,7 @@ def run_node(factory, name: str, refusals=(), args=None, on_exit=None) -> None:
     gc.freeze()
     try:
         executor.add_node(node)
+        schedule(node, priority)
         while not stop.is_set and getattr(node, 'failure', None) is None and rclpy.ok(
                 context=node.context):
             executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
