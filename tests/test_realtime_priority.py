@@ -23,9 +23,13 @@ def _answered_setpoint(launch, test_node, *arguments):
     setpoint = JointTrajectory(joint_names=['boom', 'arm', 'bucket'], points=[
         JointTrajectoryPoint(positions=[-0.2, -0.45, -0.3], velocities=[0.0] * 3,
                              accelerations=[0.0] * 3)])
-    setpoint.header.stamp.sec = 1
-    publisher.publish(setpoint)
-    assert wait_for(lambda: torques, 10.0), node.output()
+
+    def answered():  # a setpoint sent before the node's reader matched is lost: send again
+        setpoint.header.stamp.sec += 1
+        publisher.publish(setpoint)
+        return bool(torques)
+
+    assert wait_for(answered, 10.0, period_s=0.2), node.output()
     return node
 
 
