@@ -48,15 +48,20 @@ def test_two_torque_publishers_pair_nothing_and_warn_then_one_publisher_pairs_ag
                                 for p in (torque_a, torque_b, cylinder_a))
                     and test_node.count_publishers(HYDRAULIC_STATE) >= 1, 20.0), node.output()
 
+    def latest(key):
+        values = {kv.key: kv.value for kv in inputs[-1].values} if inputs else {}
+        return int(values.get(key, -1))
+    # A reader drops data from a writer it has not matched yet, though the writer has matched
+    # it: publish only once the node's readers count every publisher (their matched events).
+    assert wait_for(lambda: (latest('torque_publisher_count'),
+                             latest('cylinder_publisher_count')) == (2, 1), 20.0), node.output()
     stamp = TimeMsg(sec=200, nanosec=0)
     torque_b.publish(_torques(stamp, scale=3.0))  # the other model's answer to the same stamp
     cylinder_a.publish(_cylinders(stamp))
     torque_a.publish(_torques(stamp))
 
-    def ambiguous():
-        latest = {kv.key: kv.value for kv in inputs[-1].values} if inputs else {}
-        return int(latest.get('ambiguous_dropped_count', -1))
-    assert wait_for(lambda: ambiguous() >= 3, 10.0), (ambiguous(), node.output())
+    assert wait_for(lambda: latest('ambiguous_dropped_count') >= 3, 10.0), (
+        latest('ambiguous_dropped_count'), node.output())
     warning = inputs[-1]
     assert warning.level == DiagnosticStatus.WARN
     assert f'2 publishers on {TORQUES}' in warning.message, warning.message
