@@ -5,6 +5,7 @@ from excavator_description import (
     flatten, load_description_tree, load_machine, machine_from_dict, unflatten)
 from excavator_description.urdf import machine_urdf
 from excavator_dynamics.core.pipeline import DynamicsChain
+from excavator_dynamics.core.soil import SAMPLE_ROW
 from geometry_msgs.msg import WrenchStamped
 import numpy as np
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
@@ -130,3 +131,39 @@ def test_machine_change_at_run_time_is_validated_and_a_bad_one_refused(launch, t
     assert wait_for(lambda: descriptions[-1].data == machine_urdf(changed), 5.0), \
         'the robot description follows the machine'
     assert machine_urdf(changed) != machine_urdf(load_machine())
+
+
+# A cut 0.71 m deep with the blade at 42.5 deg to the ground: the blade reaches 0.30 m above the
+# tip (a4 sin(rake)), so the wedge is deeper than the blade is high (found by a scan of the joint
+# box; the cylinders within their strokes).
+DEEP_CUT_RAD, DEEP_CUT_RAD_S = [-0.3, -2.0, -0.1], [0.0, -0.3, -0.3]
+
+
+def test_a_cut_deeper_than_the_blade_is_high_is_answered_and_warned_on_diagnostics(
+        launch, test_node):
+    soil = []
+    test_node.create_subscription(
+        DiagnosticArray, '/diagnostics',
+        lambda m: soil.extend(s for s in m.status if s.name == 'dynamics_node: soil'), 100)
+    torques = _subscribe(test_node, JointState, '/excavator/joint_torques')
+    publisher = test_node.create_publisher(JointTrajectory, '/excavator/joint_setpoints', 10)
+    machine = load_machine()
+    sample = DynamicsChain(machine).sample(DEEP_CUT_RAD, DEEP_CUT_RAD_S, [0.0] * 3)
+    depth_m, rake_rad = (sample.soil[SAMPLE_ROW[name]] for name in ('depth_m', 'rake_angle_rad'))
+    assert depth_m > machine.links[-1].length_m * np.sin(rake_rad) > 0.0
+    node = launch('excavator_dynamics', 'dynamics_node')
+    assert wait_for(lambda: publisher.get_subscription_count() >= 1, 15.0), node.output()
+    setpoint = _setpoint(['boom', 'arm', 'bucket'], DEEP_CUT_RAD, 1)
+    setpoint.points[0].velocities = DEEP_CUT_RAD_S
+
+    def answered():  # a setpoint sent before the node's reader matched is lost: send again
+        setpoint.header.stamp.sec += 1
+        setpoint.points[0].time_from_start.sec += 1
+        publisher.publish(setpoint)
+        return bool(torques)
+
+    assert wait_for(answered, 10.0, period_s=0.2), node.output()
+    assert wait_for(lambda: any(s.level == DiagnosticStatus.WARN for s in soil), 5.0), soil
+    warning = next(s for s in soil if s.level == DiagnosticStatus.WARN)
+    assert 'deeper than the blade is high' in warning.message
+    assert int({kv.key: kv.value for kv in warning.values}['beyond_blade_count']) >= 1

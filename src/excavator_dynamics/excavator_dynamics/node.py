@@ -118,7 +118,7 @@ class DynamicsNode(Node):
         self._soil_state_pub.publish(self._soil_state.data())
         cylinders, flags = result.cylinders, result.cylinder_flags
         problems = values_problems(self._machine, cylinders, flags)
-        self._window.answered(problems)
+        self._window.answered(problems, result.beyond_blade)
         if problems:
             self.get_logger().error(f'cylinders: {self._window.last_cylinder_problem}',
                                     throttle_duration_sec=LOG_THROTTLE_S)

@@ -1,8 +1,11 @@
 """dynamics_node's /diagnostics policy over one report window.
 
 WARN when a setpoint was refused in the window (malformed or out of the machine's reach), ERROR
-when a cylinder left its stroke or its linkage could not close, OK otherwise. Levels are
-diagnostic_msgs/DiagnosticStatus's numbers; each report names the last reason behind its level.
+when a cylinder left its stroke or its linkage could not close, WARN when an answered setpoint
+cut deeper than the blade is high (``beyond_blade``: the soil flows over the bucket's back and
+the wedge equation no longer holds, so that soil force and the torques on it are outside their
+model), OK otherwise. Levels are diagnostic_msgs/DiagnosticStatus's numbers; each report names
+the last reason behind its level.
 """
 
 OK, WARN, ERROR = 0, 1, 2
@@ -12,7 +15,7 @@ class DiagnosticsWindow:
     """Counts answers, refusals and cylinder problems; reports each window against the last."""
 
     def __init__(self):
-        self.counts = {'answered': 0, 'rejected': 0, 'cylinder_problems': 0}
+        self.counts = {'answered': 0, 'rejected': 0, 'cylinder_problems': 0, 'beyond_blade': 0}
         self._reported = dict(self.counts)
         self._last_rejection = ''
         self._last_cylinder_problem = ''
@@ -22,9 +25,10 @@ class DiagnosticsWindow:
         self.counts['rejected'] += 1
         self._last_rejection = reason
 
-    def answered(self, cylinder_problems) -> None:
-        """Count an answered setpoint and the cylinder problems (texts) of its answer."""
+    def answered(self, cylinder_problems, beyond_blade: bool) -> None:
+        """Count an answered setpoint, the cylinder problems (texts) of its answer, its cut."""
         self.counts['answered'] += 1
+        self.counts['beyond_blade'] += beyond_blade
         if cylinder_problems:
             self.counts['cylinder_problems'] += 1
             self._last_cylinder_problem = '; '.join(cylinder_problems)
@@ -39,6 +43,7 @@ class DiagnosticsWindow:
         counts, reported = self.counts, self._reported
         refused = counts['rejected'] > reported['rejected']
         problems = counts['cylinder_problems'] > reported['cylinder_problems']
+        deep = counts['beyond_blade'] - reported['beyond_blade']
         self._reported = dict(counts)
         return [
             ('setpoints', WARN if refused else OK,
@@ -47,4 +52,8 @@ class DiagnosticsWindow:
             ('cylinders', ERROR if problems else OK,
              self._last_cylinder_problem if problems else 'every cylinder within its stroke',
              {'problem_count': counts['cylinder_problems']}),
+            ('soil', WARN if deep else OK,
+             f'{deep} setpoints cut deeper than the blade is high: soil force outside its model'
+             if deep else 'soil force within its model',
+             {'beyond_blade_count': counts['beyond_blade']}),
         ]
