@@ -293,6 +293,7 @@ def test_output_bag_holds_every_message_the_nodes_publish_and_nothing_outside_di
         np.hypot(*truth.soil.tip_force_n).max(), rel=1e-12)
     assert summary['retained_soil_volume_m3'] == pytest.approx(truth.soil.volume_m3.max(),
                                                                rel=1e-12)
+    assert summary['beyond_blade_sample_count'] == np.count_nonzero(truth.soil.beyond_blade)
     assert summary['cycle_time']['cycle_time_s'] > 0.0 and summary['cycle_time']['limited_by']
     assert (tmp_path / 'out' / summary['files']['bucket_fill']).is_file()
     assert len(summary['peak_payload_torque_share']) == len(JOINTS)

@@ -73,6 +73,8 @@ def peak_table(machine: Machine, analysis: CycleAnalysis) -> str:
     lines += ['', '| cycle total | value |', '|---|---|',
               f'| peak soil force on the bucket (kN) | {soil_n.max() / 1e3:.3g} |',
               f'| deepest cut (m) | {dynamics.soil.depth_m.max():.3g} |',
+              '| setpoints cut deeper than the blade is high (soil force outside its model) | '
+              f'{np.count_nonzero(dynamics.soil.beyond_blade)} of {dynamics.soil.depth_m.size} |',
               f'| soil retained (L) | {dynamics.soil.volume_m3.max() * 1e3:.3g} |',
               f'| peak total joint power (kW) | {summary.peak_total_joint_power_w / 1e3:.3g} |',
               f'| pump flow (L/min) | {summary.pump_flow_m3_s * 6e4:.3g} '
@@ -107,6 +109,8 @@ def write_cycle_report(machine: Machine, analysis: CycleAnalysis, output_dir, cy
                           progress=progress, preamble=preamble, extra_summary={
                               'peak_soil_force_n': float(np.hypot(*soil.tip_force_n).max()),
                               'retained_soil_volume_m3': float(soil.volume_m3.max()),
+                              'beyond_blade_sample_count': int(np.count_nonzero(
+                                  soil.beyond_blade)),
                               'peak_payload_torque_share': np.abs(share).max(axis=1).tolist()},
                           extra_plots={'bucket_fill': ('bucket_fill.png', bucket_fill)})
     return (Path(output_dir) / result['files']['report']).read_text(encoding='utf-8')
