@@ -1,6 +1,6 @@
 """The installed dynamics node, fed by the trajectory node: outputs equal the offline core."""
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticStatus
 from excavator_description import (
     flatten, load_description_tree, load_machine, machine_from_dict, unflatten)
 from excavator_description.urdf import machine_urdf
@@ -14,7 +14,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from topic_support import urdf_links, wait_for
+from topic_support import diagnostic_statuses, urdf_links, wait_for
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 CYCLE_TIME_S = 2.0
@@ -78,11 +78,7 @@ def _setpoint(names, positions, stamp_s):
 
 def test_bad_setpoints_are_refused_counted_and_the_next_good_one_answered(launch, test_node):
     torques = _subscribe(test_node, JointState, '/excavator/joint_torques')
-    statuses = []
-    test_node.create_subscription(
-        DiagnosticArray, '/diagnostics',
-        lambda m: statuses.extend(s for s in m.status if s.name == 'dynamics_node: setpoints'),
-        100)
+    statuses = diagnostic_statuses(test_node, 'dynamics_node: setpoints')
     publisher = test_node.create_publisher(JointTrajectory, '/excavator/joint_setpoints', 10)
     launch('excavator_dynamics', 'dynamics_node')
     assert wait_for(lambda: publisher.get_subscription_count() >= 1, 15.0)
@@ -141,10 +137,7 @@ DEEP_CUT_RAD, DEEP_CUT_RAD_S = [-0.3, -2.0, -0.1], [0.0, -0.3, -0.3]
 
 def test_a_cut_deeper_than_the_blade_is_high_is_answered_and_warned_on_diagnostics(
         launch, test_node):
-    soil = []
-    test_node.create_subscription(
-        DiagnosticArray, '/diagnostics',
-        lambda m: soil.extend(s for s in m.status if s.name == 'dynamics_node: soil'), 100)
+    soil = diagnostic_statuses(test_node, 'dynamics_node: soil')
     torques = _subscribe(test_node, JointState, '/excavator/joint_torques')
     publisher = test_node.create_publisher(JointTrajectory, '/excavator/joint_setpoints', 10)
     machine = load_machine()

@@ -5,7 +5,6 @@ the core's for the original machine, and after an accepted change the core's for
 """
 
 from builtin_interfaces.msg import Time as TimeMsg
-from diagnostic_msgs.msg import DiagnosticArray
 from excavator_description import load_machine
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_msgs.msg import HydraulicRatings
@@ -19,7 +18,7 @@ from sensor_msgs.msg import JointState
 from test_hydraulics_topics import (
     _assert_equal_to_core, _expected, _joint_state, _ns, _subscribe_outputs, CYLINDERS, JOINTS,
     RATINGS_TOPIC, STATE_TOPIC)
-from topic_support import wait_for
+from topic_support import diagnostic_statuses, wait_for
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 NODES = (('excavator_dynamics', 'dynamics_node'), ('excavator_hydraulics', 'hydraulics_node'),
@@ -78,21 +77,13 @@ def _setpoint(stamp_sec, positions, velocities=(0.1, -0.2, 0.3)):
     return message  # time_from_start 0: every one starts a cut, as a fresh core chain does
 
 
-def _status_messages(test_node, name):
-    statuses = []
-    test_node.create_subscription(
-        DiagnosticArray, '/diagnostics',
-        lambda m: statuses.extend(s for s in m.status if s.name == name), 100)
-    return statuses
-
-
 @pytest.fixture
 def dynamics(launch, test_node):
     """Start a dynamics_node with a setpoint publisher; yield its torques by stamp, statuses."""
     torques = {}
     test_node.create_subscription(JointState, '/excavator/joint_torques',
                                   lambda m: torques.__setitem__(_ns(m.header.stamp), m), 100)
-    statuses = _status_messages(test_node, 'dynamics_node: setpoints')
+    statuses = diagnostic_statuses(test_node, 'dynamics_node: setpoints')
     publisher = test_node.create_publisher(JointTrajectory, '/excavator/joint_setpoints', 100)
     node = launch('excavator_dynamics', 'dynamics_node')
     assert wait_for(lambda: publisher.get_subscription_count() >= 1

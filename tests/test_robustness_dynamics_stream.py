@@ -8,7 +8,7 @@ bounded rate, and answer every valid one exactly as the core's DynamicsChain doe
 import math
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticStatus
 from excavator_description import load_machine
 from excavator_dynamics.core.pipeline import DynamicsChain
 from excavator_msgs.msg import SoilState
@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 import numpy as np
 from robustness_support import draw_batch, error_lines, values_of
 from sensor_msgs.msg import JointState
-from topic_support import wait_for
+from topic_support import diagnostic_statuses, wait_for
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 JOINTS = ('boom', 'arm', 'bucket')
@@ -127,11 +127,7 @@ def test_malformed_setpoint_stream_is_refused_counted_throttled_and_valid_ones_a
                              ('soil_state', SoilState, '/excavator/soil_state'),
                              ('cylinders', JointState, '/excavator/cylinders')):
         test_node.create_subscription(kind, topic, outputs[key].append, 1000)
-    statuses = []
-    test_node.create_subscription(
-        DiagnosticArray, '/diagnostics',
-        lambda m: statuses.extend(s for s in m.status if s.name == 'dynamics_node: setpoints'),
-        100)
+    statuses = diagnostic_statuses(test_node, 'dynamics_node: setpoints')
     publisher = test_node.create_publisher(JointTrajectory, '/excavator/joint_setpoints', 1000)
     node = launch('excavator_dynamics', 'dynamics_node')
     assert wait_for(lambda: publisher.get_subscription_count() >= 1

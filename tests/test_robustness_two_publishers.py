@@ -6,11 +6,11 @@ pairs nothing while a topic has more than one publisher, and resumes once it has
 """
 
 from builtin_interfaces.msg import Time as TimeMsg
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticStatus
 from excavator_msgs.msg import HydraulicState
 from sensor_msgs.msg import JointState
 
-from topic_support import wait_for
+from topic_support import diagnostic_statuses, wait_for
 
 TORQUES, CYLINDERS = '/excavator/joint_torques', '/excavator/cylinders'
 HYDRAULIC_STATE = '/excavator/hydraulic_state'
@@ -34,10 +34,7 @@ def _cylinders(stamp, scale=1.0):
 
 def test_two_torque_publishers_pair_nothing_and_warn_then_one_publisher_pairs_again(
         launch, test_node):
-    inputs = []
-    test_node.create_subscription(
-        DiagnosticArray, '/diagnostics',
-        lambda m: inputs.extend(s for s in m.status if s.name == 'hydraulics_node: inputs'), 100)
+    inputs = diagnostic_statuses(test_node, 'hydraulics_node: inputs')
     answers = []
     test_node.create_subscription(HydraulicState, HYDRAULIC_STATE, answers.append, 100)
     torque_a = test_node.create_publisher(JointState, TORQUES, 100)

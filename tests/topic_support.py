@@ -8,6 +8,7 @@ import time
 from xml.etree import ElementTree
 
 from ament_index_python.packages import get_package_share_directory
+from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
@@ -21,6 +22,15 @@ def wait_for(condition, timeout_s, period_s=0.05):
             return True
         time.sleep(period_s)
     return condition()
+
+
+def diagnostic_statuses(test_node, name: str) -> list:
+    """Subscribe ``test_node`` to /diagnostics; return the list its ``name`` statuses fill."""
+    statuses = []
+    test_node.create_subscription(
+        DiagnosticArray, '/diagnostics',
+        lambda m: statuses.extend(s for s in m.status if s.name == name), 100)
+    return statuses
 
 
 @contextmanager
