@@ -14,7 +14,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from topic_support import diagnostic_statuses, urdf_links, wait_for
+from topic_support import diagnostic_statuses, send_setpoint_until, urdf_links, wait_for
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 CYCLE_TIME_S = 2.0
@@ -148,14 +148,7 @@ def test_a_cut_deeper_than_the_blade_is_high_is_answered_and_warned_on_diagnosti
     assert wait_for(lambda: publisher.get_subscription_count() >= 1, 15.0), node.output()
     setpoint = _setpoint(['boom', 'arm', 'bucket'], DEEP_CUT_RAD, 1)
     setpoint.points[0].velocities = DEEP_CUT_RAD_S
-
-    def answered():  # a setpoint sent before the node's reader matched is lost: send again
-        setpoint.header.stamp.sec += 1
-        setpoint.points[0].time_from_start.sec += 1
-        publisher.publish(setpoint)
-        return bool(torques)
-
-    assert wait_for(answered, 10.0, period_s=0.2), node.output()
+    assert send_setpoint_until(publisher, setpoint, lambda: torques), node.output()
     assert wait_for(lambda: any(s.level == DiagnosticStatus.WARN for s in soil), 5.0), soil
     warning = next(s for s in soil if s.level == DiagnosticStatus.WARN)
     assert 'deeper than the blade is high' in warning.message

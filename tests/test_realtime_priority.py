@@ -7,7 +7,7 @@ once the node answers a setpoint: the middleware's threads exist by then.
 from excavator_ros_common.realtime import fifo_priorities
 import pytest
 from sensor_msgs.msg import JointState
-from topic_support import wait_for
+from topic_support import send_setpoint_until, wait_for
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 PRIORITY = 7
@@ -23,13 +23,7 @@ def _answered_setpoint(launch, test_node, *arguments):
     setpoint = JointTrajectory(joint_names=['boom', 'arm', 'bucket'], points=[
         JointTrajectoryPoint(positions=[-0.2, -0.45, -0.3], velocities=[0.0] * 3,
                              accelerations=[0.0] * 3)])
-
-    def answered():  # a setpoint sent before the node's reader matched is lost: send again
-        setpoint.header.stamp.sec += 1
-        publisher.publish(setpoint)
-        return bool(torques)
-
-    assert wait_for(answered, 10.0, period_s=0.2), node.output()
+    assert send_setpoint_until(publisher, setpoint, lambda: torques), node.output()
     return node
 
 

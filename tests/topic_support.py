@@ -24,6 +24,22 @@ def wait_for(condition, timeout_s, period_s=0.05):
     return condition()
 
 
+def send_setpoint_until(publisher, setpoint, answered, timeout_s: float = 10.0) -> bool:
+    """Publish ``setpoint`` every 0.2 s, each time a second later, until ``answered()``.
+
+    A message sent before the subscriber's reader has matched the publisher is lost, though
+    the publisher already counts that subscription; the stamp and time_from_start advance
+    together so that each copy is a new setpoint of the same cut.
+    """
+    def sent_and_answered():
+        setpoint.header.stamp.sec += 1
+        setpoint.points[0].time_from_start.sec += 1
+        publisher.publish(setpoint)
+        return bool(answered())
+
+    return wait_for(sent_and_answered, timeout_s, period_s=0.2)
+
+
 def diagnostic_statuses(test_node, name: str) -> list:
     """Subscribe ``test_node`` to /diagnostics; return the list its ``name`` statuses fill."""
     statuses = []

@@ -6,8 +6,8 @@ thread that starts them. Under normal scheduling a busy process on the same core
 with them, and at 1 kHz a chain that waits its turn queues setpoints (README, Benchmarks).
 Linux only. It needs CAP_SYS_NICE or an rtprio limit of at least the priority (``ulimit -r``;
 ``/etc/security/limits.conf``, as for ros2_control's real-time setup); the kernel's real-time
-throttling (``sched_rt_runtime_us``, 95 % by default) still leaves the rest of the machine a
-share of every core.
+throttling (``sched_rt_runtime_us``: 95 % of each period by default) still leaves normal tasks
+a share of the CPU time.
 """
 
 import os
